@@ -1,1 +1,49 @@
 //! Stiff ODE integration.
+//!
+//! The integrator is a linearly implicit one-step Rosenbrock method
+//! ([`rosenbrock::Rosenbrock`], tableau RODAS4 of Hairer & Wanner) with
+//! embedded error estimate and adaptive step size. Being a one-step method it
+//! keeps no history between calls, so an FMU can call it once per
+//! communication interval and inputs may jump between calls at no cost.
+//!
+//! The linear algebra belongs to the problem: the solver never sees a matrix.
+//! It asks the problem ([`StiffSystem`]) to evaluate its Jacobian, to factor
+//! the iteration matrix `W = I - gamma*h*J`, and to solve with that
+//! factorization. The ankle model exploits its arrow-shaped Jacobian there;
+//! generic test problems can embed [`dense::DenseJacobian`].
+
+pub mod dense;
+pub mod rosenbrock;
+
+pub use dense::DenseJacobian;
+pub use rosenbrock::{Method, Rosenbrock, Settings, SolverError, Stats};
+
+/// A system of ODEs `dy/dt = f(t, y)` together with its own linear algebra.
+///
+/// Formulation: the solver factors `W = I - gamma_h * J`, where
+/// `gamma_h = gamma * h` (method constant times step size). This is the form
+/// `W` takes when multiplied through by `gamma*h` from Hairer's
+/// `I/(gamma h) - J`; it is preferred here because it stays well scaled as
+/// `h -> 0` (it tends to `I` instead of blowing up like `1/h`), which suits
+/// block factorizations with small pivots. The solver rescales the stage
+/// right-hand sides accordingly.
+///
+/// Call order within a step, per the solver: `rhs` at the step start,
+/// `jacobian` at the same point, then `factor` (possibly several times with
+/// different `gamma_h` after rejected steps, reusing the stored Jacobian),
+/// then `solve` once per stage.
+pub trait StiffSystem {
+    /// Number of states.
+    fn dim(&self) -> usize;
+    /// dy/dt = f(t, y). Writes dydt (len dim). May produce non-finite values;
+    /// the solver treats that as a failed step.
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]);
+    /// Evaluate and store (inside self) the Jacobian df/dy at (t, y), and
+    /// df/dt into `dfdt` (zeros for autonomous systems).
+    fn jacobian(&mut self, t: f64, y: &[f64], dfdt: &mut [f64]);
+    /// Factor `W = I - gamma_h * J` with the stored Jacobian. Return false if
+    /// W is singular or not finite.
+    fn factor(&mut self, gamma_h: f64) -> bool;
+    /// Solve `W x = b` in place with the last factorization.
+    fn solve(&mut self, b: &mut [f64]);
+}

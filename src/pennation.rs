@@ -1,0 +1,28 @@
+//! Constant-thickness pennation after Scott and Winter (MODEL.md section 6, thesis 3.22).
+
+use crate::scalar::Scalar;
+
+/// The largest pennation angle the fiber may reach, 89 degrees.
+pub const MAX_PENNATION: f64 = 89.0 * std::f64::consts::PI / 180.0;
+
+/// The constant thickness h = L0·sin(alpha0) of the muscle belly.
+pub fn thickness(l0: f64, alpha0: f64) -> f64 {
+    l0 * alpha0.sin()
+}
+
+/// The shortest fiber allowed, LMmin = h/sin(89°), at which alpha = 89°.
+pub fn min_fiber_length(h: f64) -> f64 {
+    h / MAX_PENNATION.sin()
+}
+
+/// cos(alpha) for fiber length `lm` >= h: sin(alpha) = h/LM, so
+/// cos(alpha) = sqrt(1 - (h/LM)²).
+pub fn cos_pennation<S: Scalar>(lm: S, h: f64) -> S {
+    let s = lm.recip() * h;
+    (-(s * s) + 1.0).sqrt()
+}
+
+/// The pennation angle alpha = asin(h/LM) in rad.
+pub fn pennation_angle(lm: f64, h: f64) -> f64 {
+    (h / lm).clamp(-1.0, 1.0).asin()
+}

@@ -1,0 +1,237 @@
+//! One simulation of the ankle: parameters, inputs, state, time, and the
+//! integrator that steps it from one communication point to the next.
+//!
+//! Everything here is plain owned data (`Clone`), so an FMU instance is a
+//! `Simulation` plus FMI bookkeeping, many instances run side by side, and a
+//! saved state is a clone.
+
+use crate::init::{initial_state, FiberStart};
+use crate::outputs::Outputs;
+use crate::params::{ControlMode, ModelParams, ParamError};
+use crate::solver::{Rosenbrock, Settings, SolverError, Stats};
+use crate::system::{activation_index, fiber_length_index, AnkleSystem, OMEGA, THETA};
+
+/// Relative tolerance when the importer gives none (fmi2SetupExperiment).
+pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// Why a step could not be taken. The simulation is unchanged by a failed
+/// step: time, state and outputs are those of the last communication point.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepError {
+    /// The integrator could not meet its tolerance.
+    Solver(SolverError),
+    /// The step ended in a state with non-finite outputs.
+    NonFinite,
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::Solver(e) => write!(f, "the integrator failed: {e}"),
+            StepError::NonFinite => write!(f, "the step produced non-finite values"),
+        }
+    }
+}
+
+/// One-time reports (a warning per instance, MODEL.md 3 and 7).
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Reported {
+    left_angle_range: bool,
+    force_velocity_clamped: Vec<bool>,
+    fiber_at_min_length: Vec<bool>,
+}
+
+/// A simulation of the ankle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simulation {
+    system: AnkleSystem,
+    solver: Rosenbrock,
+    y: Vec<f64>,
+    y_saved: Vec<f64>,
+    t: f64,
+    outputs: Outputs,
+    tolerance: f64,
+    reported: Reported,
+}
+
+impl Simulation {
+    /// A simulation with parameters `params`, not yet initialized.
+    pub fn new(params: ModelParams) -> Self {
+        let n = params.muscles.len();
+        let system = AnkleSystem::new(params);
+        let dim = system.state_dim();
+        Simulation {
+            solver: Rosenbrock::new(
+                dim,
+                Settings::new(dim, DEFAULT_TOLERANCE, DEFAULT_TOLERANCE),
+            ),
+            y: vec![0.0; dim],
+            y_saved: vec![0.0; dim],
+            t: 0.0,
+            outputs: Outputs::new(n),
+            tolerance: DEFAULT_TOLERANCE,
+            reported: Reported {
+                left_angle_range: false,
+                force_velocity_clamped: vec![false; n],
+                fiber_at_min_length: vec![false; n],
+            },
+            system,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ModelParams {
+        &self.system.params
+    }
+
+    /// The parameters, for changing them before [`Simulation::initialize`].
+    pub fn params_mut(&mut self) -> &mut ModelParams {
+        &mut self.system.params
+    }
+
+    /// Sets muscle `i`'s excitation (clamped to [0, 1] by the caller's rules).
+    pub fn set_excitation(&mut self, i: usize, u: f64) {
+        self.system.inputs.excitation[i] = u;
+    }
+
+    pub fn excitation(&self, i: usize) -> f64 {
+        self.system.inputs.excitation[i]
+    }
+
+    pub fn set_external_moment(&mut self, m: f64) {
+        self.system.inputs.external_moment = m;
+    }
+
+    pub fn external_moment(&self) -> f64 {
+        self.system.inputs.external_moment
+    }
+
+    /// Sets the relative tolerance used from the next initialization on.
+    pub fn set_tolerance(&mut self, rtol: f64) {
+        self.tolerance = rtol;
+    }
+
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// The current time.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The state vector `[theta, omega, a_1, LM_1, ...]`.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// The outputs at the current time.
+    pub fn outputs(&self) -> &Outputs {
+        &self.outputs
+    }
+
+    /// Integrator work counters since initialization.
+    pub fn solver_stats(&self) -> Stats {
+        self.solver.stats()
+    }
+
+    /// Absolute tolerances per state: the relative tolerance times a nominal
+    /// magnitude (1 rad, 1 rad/s, activation 1, fiber length L0).
+    fn absolute_tolerances(&self) -> Vec<f64> {
+        let rtol = self.tolerance;
+        let mut atol = vec![rtol; self.system.state_dim()];
+        for (i, m) in self.system.params.muscles.iter().enumerate() {
+            atol[activation_index(i)] = rtol;
+            atol[fiber_length_index(i)] = rtol * m.optimal_fiber_length;
+        }
+        atol[THETA] = rtol;
+        atol[OMEGA] = rtol;
+        atol
+    }
+
+    /// Validates the parameters, computes the initial state from the current
+    /// inputs (MODEL.md 10) and the initial outputs, and sets the time.
+    /// Returns the way each muscle's fiber started.
+    pub fn initialize(&mut self, start_time: f64) -> Result<Vec<FiberStart>, ParamError> {
+        self.system.params.validate()?;
+        let (y, starts) = initial_state(&self.system.params, &self.system.inputs.excitation);
+        let dim = y.len();
+        let mut settings = Settings::new(dim, self.tolerance, self.tolerance);
+        settings.atol = self.absolute_tolerances();
+        self.solver = Rosenbrock::new(dim, settings);
+        self.y = y;
+        self.y_saved = self.y.clone();
+        self.t = start_time;
+        self.outputs.update(&self.system, &self.y);
+        Ok(starts)
+    }
+
+    /// Advances from the current time by `h` (> 0) with the inputs held.
+    /// On error the simulation stays at the last communication point.
+    pub fn step(&mut self, h: f64) -> Result<(), StepError> {
+        let t_end = self.t + h;
+        self.y_saved.copy_from_slice(&self.y);
+        let saved_solver_h = self.solver.step_proposal();
+        let result = self
+            .solver
+            .integrate(&mut self.system, self.t, t_end, &mut self.y);
+        if let Err(e) = result {
+            self.y.copy_from_slice(&self.y_saved);
+            self.solver.set_step_proposal(saved_solver_h);
+            return Err(StepError::Solver(e));
+        }
+        self.outputs.update(&self.system, &self.y);
+        if !self.outputs.all_finite() {
+            self.y.copy_from_slice(&self.y_saved);
+            self.solver.set_step_proposal(saved_solver_h);
+            self.outputs.update(&self.system, &self.y);
+            return Err(StepError::NonFinite);
+        }
+        self.t = t_end;
+        Ok(())
+    }
+
+    /// The one-time warnings that became due since the last call (MODEL.md 3
+    /// and 7: leaving the fitted angle range, the force-velocity guard, the
+    /// LMmin rest), each reported once per instance.
+    pub fn take_new_warnings(&mut self, mut report: impl FnMut(String)) {
+        let obs = &self.system.observed;
+        if obs.left_angle_range && !self.reported.left_angle_range {
+            self.reported.left_angle_range = true;
+            let r = self.system.params.angle_range;
+            report(format!(
+                "the ankle angle left the range the muscle paths were fitted on ({:.1} to {:.1} deg) near t = {} s; lengths continue linearly beyond it (MODEL.md 3)",
+                r.min.to_degrees(),
+                r.max.to_degrees(),
+                self.t
+            ));
+        }
+        for (i, m) in self.system.params.muscles.iter().enumerate() {
+            let g = obs.guards[i];
+            if g.force_velocity_clamped && !self.reported.force_velocity_clamped[i] {
+                self.reported.force_velocity_clamped[i] = true;
+                report(format!(
+                    "{}: the force-velocity argument was clamped to [0.01, 1.79] or a*fl fell below 1e-6 (the thesis's guard, MODEL.md 7) near t = {} s",
+                    m.key, self.t
+                ));
+            }
+            if g.fiber_at_min_length && !self.reported.fiber_at_min_length[i] {
+                self.reported.fiber_at_min_length[i] = true;
+                report(format!(
+                    "{}: the fiber reached its minimum length (pennation 89 deg) and rests there (MODEL.md 6) near t = {} s",
+                    m.key, self.t
+                ));
+            }
+        }
+    }
+
+    /// Whether the simulation is in fiber-length-controlled mode.
+    pub fn control_mode(&self) -> ControlMode {
+        self.system.params.control_mode
+    }
+
+    /// The system (for tests and tools that evaluate the right-hand side).
+    pub fn system(&self) -> &AnkleSystem {
+        &self.system
+    }
+}

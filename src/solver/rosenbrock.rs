@@ -1,0 +1,681 @@
+//! Adaptive Rosenbrock integrator (RODAS4) for stiff ODEs.
+//!
+//! # Method
+//!
+//! RODAS4: the 6-stage, order-4, L-stable, stiffly accurate Rosenbrock
+//! method of E. Hairer and G. Wanner, *Solving Ordinary Differential
+//! Equations II*, 2nd ed., Springer 1996, Sects. IV.7 and VI.4 (code RODAS),
+//! with its embedded order-3 solution. The coefficients are those of
+//! Hairer's Fortran code `rodas.f` (subroutine `ROCOE`, `METH = 1`), in the
+//! "transformed" form (`a_ij`, `c_ij`, `d_i`) that avoids matrix-vector
+//! products with `J`; the same numbers appear in OrdinaryDiffEq.jl
+//! (`Rodas4Tableau` in `src/tableaus/rosenbrock_tableaus.jl`). The order is
+//! verified by a fixed-step convergence test in `tests/solver_canonical.rs`.
+//!
+//! One step from `(t, y)` with step `h`, stages `i = 1..6`:
+//!
+//! ```text
+//! u_i  = y + sum_{j<i} a_ij k_j
+//! (I/(gamma h) - J) k_i = f(t + c_i h, u_i) + sum_{j<i} (C_ij / h) k_j + h d_i f_t
+//! ```
+//!
+//! with `J = df/dy(t, y)`, `f_t = df/dt(t, y)`. The tableau is stiffly
+//! accurate: `u_6 = u_5 + k_5` is the embedded order-3 solution, the new
+//! solution is `y_new = u_6 + k_6`, and `k_6` itself is the error estimate.
+//! Because the [`StiffSystem`] factors `W = I - gamma h J`, the solver
+//! computes `k_i = W^{-1} (gamma h * rhs_i)`.
+//!
+//! # Step-size control
+//!
+//! Error norm: weighted RMS of `k_6` with
+//! `sc_i = atol_i + rtol * max(|y_i|, |y_new_i|)`. A step is accepted when
+//! the norm is `<= 1`. New step `h * clamp(0.9 * err^(-1/4), 0.2, 6)` (the
+//! exponent is `1/(q+1)`, `q = 3` the order of the embedded solution); no
+//! growth directly after a rejection (Hairer's `rodas.f` does the same).
+//! Failed factorizations and non-finite stage values reject the step and
+//! shrink `h` by the factor 0.2. After a rejection the Jacobian and `f(t, y)`
+//! are reused; only `W` is refactored.
+//!
+//! The initial step, when none is known, comes from the heuristic of
+//! Hairer, Nørsett & Wanner, *Solving ODEs I*, Sect. II.4 (`HINIT` in
+//! `dopri5.f`).
+//!
+//! # Allocation and state
+//!
+//! All workspace is allocated in [`Rosenbrock::new`]; [`Rosenbrock::integrate`]
+//! does not allocate. The integrator is plain data (`Clone + PartialEq`), so
+//! cloning it together with the model state saves and restores the whole
+//! solver state bit-identically (FMI `fmi2GetFMUstate`).
+
+use core::fmt;
+
+use super::StiffSystem;
+
+/// Most stages of any tableau offered here.
+const MAX_STAGES: usize = 6;
+
+/// Which Rosenbrock tableau to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// RODAS4 (Hairer & Wanner), order 4(3), 6 stages, L-stable.
+    Rodas4,
+}
+
+/// Coefficients of a stiffly accurate Rosenbrock method in transformed form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Tableau {
+    /// Number of stages.
+    stages: usize,
+    /// Diagonal `gamma`.
+    gamma: f64,
+    /// `a[i][j]`, j < i: weights of `k_j` in the stage argument `u_i`.
+    a: [[f64; MAX_STAGES]; MAX_STAGES],
+    /// `c[i][j]`, j < i: weights of `k_j / h` in the stage right-hand side.
+    c: [[f64; MAX_STAGES]; MAX_STAGES],
+    /// Stage times `t + alpha[i] h`.
+    alpha: [f64; MAX_STAGES],
+    /// `d[i]`: weights of `h f_t` (`gamma_i` sums of the untransformed method).
+    d: [f64; MAX_STAGES],
+    /// Order of the method (used by the initial step heuristic).
+    order: u32,
+    /// Order of the embedded solution (controller exponent `1/(q+1)`).
+    embedded_order: u32,
+}
+
+impl Tableau {
+    /// RODAS4, `rodas.f` `ROCOE` with `METH = 1`.
+    ///
+    /// Stage 6 of `rodas.f` evaluates `f` at `u_5 + k_5`; that is written
+    /// here as `a[5][j] = a[4][j]` for `j < 4` and `a[5][4] = 1`.
+    const fn rodas4() -> Self {
+        let mut a = [[0.0; MAX_STAGES]; MAX_STAGES];
+        let mut c = [[0.0; MAX_STAGES]; MAX_STAGES];
+        a[1][0] = 1.544;
+        a[2][0] = 0.946_678_528_081_582_6;
+        a[2][1] = 0.255_701_169_898_328_4;
+        a[3][0] = 3.314_825_187_068_521;
+        a[3][1] = 2.896_124_015_972_201;
+        a[3][2] = 0.998_641_913_997_781_7;
+        a[4][0] = 1.221_224_509_226_641;
+        a[4][1] = 6.019_134_481_288_629;
+        a[4][2] = 12.537_083_329_320_87;
+        a[4][3] = -0.687_886_036_105_895;
+        a[5][0] = a[4][0];
+        a[5][1] = a[4][1];
+        a[5][2] = a[4][2];
+        a[5][3] = a[4][3];
+        a[5][4] = 1.0;
+
+        c[1][0] = -5.6688;
+        c[2][0] = -2.430_093_356_833_875;
+        c[2][1] = -0.206_359_915_709_191_5;
+        c[3][0] = -0.107_352_905_815_137_5;
+        c[3][1] = -9.594_562_251_023_355;
+        c[3][2] = -20.470_286_148_096_16;
+        c[4][0] = 7.496_443_313_967_647;
+        c[4][1] = -10.246_804_314_643_52;
+        c[4][2] = -33.999_903_528_199_05;
+        c[4][3] = 11.708_908_932_061_6;
+        c[5][0] = 8.083_246_795_921_522;
+        c[5][1] = -7.981_132_988_064_893;
+        c[5][2] = -31.521_594_328_743_71;
+        c[5][3] = 16.319_305_431_231_36;
+        c[5][4] = -6.058_818_238_834_054;
+
+        Self {
+            stages: 6,
+            gamma: 0.25,
+            a,
+            c,
+            alpha: [0.0, 0.386, 0.21, 0.63, 1.0, 1.0],
+            d: [0.25, -0.1043, 0.1035, -0.0362, 0.0, 0.0],
+            order: 4,
+            embedded_order: 3,
+        }
+    }
+
+    const fn for_method(m: Method) -> Self {
+        match m {
+            Method::Rodas4 => Self::rodas4(),
+        }
+    }
+}
+
+/// Why [`Rosenbrock::integrate`] stopped before `t_end`.
+///
+/// In every case the state vector holds the last accepted state (finite),
+/// and `t` is the time it belongs to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SolverError {
+    /// The step size needed fell below `Settings::h_min` (or below the
+    /// resolution of `t`). Typical for a blow-up or a singularity.
+    StepSizeTooSmall {
+        /// Time reached.
+        t: f64,
+        /// The rejected step size.
+        h: f64,
+    },
+    /// `Settings::max_steps` steps (accepted plus rejected) were taken in
+    /// this call without reaching `t_end`.
+    TooManySteps {
+        /// Time reached.
+        t: f64,
+    },
+    /// `f` is not finite at the accepted starting state of a call, so no
+    /// step can start (the state is left as given).
+    NonFiniteRhs {
+        /// Time of the state.
+        t: f64,
+    },
+    /// The arguments or settings are unusable (dimension mismatch, `t_end <
+    /// t`, non-finite times or states, non-positive tolerances). Nothing was
+    /// changed.
+    InvalidInput(&'static str),
+}
+
+impl SolverError {
+    /// Time the state vector belongs to, when the error occurred during
+    /// integration (`None` for [`SolverError::InvalidInput`]).
+    pub fn time_reached(&self) -> Option<f64> {
+        match *self {
+            SolverError::StepSizeTooSmall { t, .. }
+            | SolverError::TooManySteps { t }
+            | SolverError::NonFiniteRhs { t } => Some(t),
+            SolverError::InvalidInput(_) => None,
+        }
+    }
+}
+
+impl fmt::Display for SolverError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SolverError::StepSizeTooSmall { t, h } => {
+                write!(f, "step size too small at t = {t:e} (h = {h:e})")
+            }
+            SolverError::TooManySteps { t } => {
+                write!(f, "too many steps in one call, stopped at t = {t:e}")
+            }
+            SolverError::NonFiniteRhs { t } => {
+                write!(f, "right-hand side not finite at t = {t:e}")
+            }
+            SolverError::InvalidInput(why) => write!(f, "invalid solver input: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for SolverError {}
+
+/// Solver settings. Public fields; they are checked at each
+/// [`Rosenbrock::integrate`] call.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Tableau.
+    pub method: Method,
+    /// Relative tolerance (> 0).
+    pub rtol: f64,
+    /// Absolute tolerance per component (each > 0), length = dimension.
+    pub atol: Vec<f64>,
+    /// Maximum number of step attempts (accepted + rejected) per
+    /// `integrate` call.
+    pub max_steps: usize,
+    /// Smallest admissible step size (>= 0). Below it the call fails with
+    /// [`SolverError::StepSizeTooSmall`]. Independently of this, a step that
+    /// no longer changes `t` in floating point also fails.
+    pub h_min: f64,
+    /// Largest step size (> 0, may be infinite).
+    pub h_max: f64,
+    /// Testing aid: take steps of exactly this size (the last one of a call
+    /// shortened) without error control. A step that fails (singular `W`,
+    /// non-finite stages) returns [`SolverError::StepSizeTooSmall`].
+    pub fixed_step: Option<f64>,
+}
+
+impl Settings {
+    /// Defaults for `dim` states with scalar tolerances: RODAS4,
+    /// `max_steps = 100_000`, `h_min = 0`, `h_max = inf`, adaptive.
+    pub fn new(dim: usize, rtol: f64, atol: f64) -> Self {
+        Self {
+            method: Method::Rodas4,
+            rtol,
+            atol: vec![atol; dim],
+            max_steps: 100_000,
+            h_min: 0.0,
+            h_max: f64::INFINITY,
+            fixed_step: None,
+        }
+    }
+
+    fn check(&self, dim: usize) -> Result<(), SolverError> {
+        if self.atol.len() != dim {
+            return Err(SolverError::InvalidInput("atol length differs from dim"));
+        }
+        if !(self.rtol > 0.0 && self.rtol.is_finite()) {
+            return Err(SolverError::InvalidInput("rtol must be finite and > 0"));
+        }
+        if !self.atol.iter().all(|a| *a > 0.0 && a.is_finite()) {
+            return Err(SolverError::InvalidInput("atol must be finite and > 0"));
+        }
+        if !(self.h_min >= 0.0 && self.h_min.is_finite()) {
+            return Err(SolverError::InvalidInput("h_min must be finite and >= 0"));
+        }
+        if !(self.h_max > 0.0) {
+            return Err(SolverError::InvalidInput("h_max must be > 0"));
+        }
+        if let Some(h) = self.fixed_step {
+            if !(h > 0.0 && h.is_finite()) {
+                return Err(SolverError::InvalidInput(
+                    "fixed_step must be finite and > 0",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Work counters, cumulative over calls until [`Rosenbrock::reset_stats`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps (error test failed, singular `W`, or non-finite values).
+    pub rejected: u64,
+    /// Evaluations of `f` (including those of the initial-step heuristic).
+    pub rhs_evals: u64,
+    /// Jacobian evaluations.
+    pub jacobian_evals: u64,
+    /// Factorizations of `W` (attempted).
+    pub factorizations: u64,
+    /// Linear solves with `W`.
+    pub linear_solves: u64,
+}
+
+/// Adaptive RODAS4 integrator with preallocated workspace.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rosenbrock {
+    settings: Settings,
+    tab: Tableau,
+    dim: usize,
+    /// Step size proposed for the next step (un-shortened); `None` before the
+    /// first step or after [`Rosenbrock::reset`].
+    h_next: Option<f64>,
+    stats: Stats,
+    // Workspace, each `dim` long except `k` (`MAX_STAGES * dim`).
+    f0: Vec<f64>,
+    dfdt: Vec<f64>,
+    k: Vec<f64>,
+    u: Vec<f64>,
+    fu: Vec<f64>,
+    y_new: Vec<f64>,
+}
+
+/// Outcome of one step attempt.
+enum Attempt {
+    /// Error norm (may exceed 1); `y_new` holds the candidate.
+    Done(f64),
+    /// Singular `W` or non-finite stage values.
+    Failed,
+}
+
+impl Rosenbrock {
+    /// Integrator for `dim` states. Allocates all workspace.
+    pub fn new(dim: usize, settings: Settings) -> Self {
+        let tab = Tableau::for_method(settings.method);
+        Self {
+            settings,
+            tab,
+            dim,
+            h_next: None,
+            stats: Stats::default(),
+            f0: vec![0.0; dim],
+            dfdt: vec![0.0; dim],
+            k: vec![0.0; MAX_STAGES * dim],
+            u: vec![0.0; dim],
+            fu: vec![0.0; dim],
+            y_new: vec![0.0; dim],
+        }
+    }
+
+    /// Number of states.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Current settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Mutable settings (validated at the next `integrate`). Changing
+    /// `method` takes effect at the next `integrate`.
+    pub fn settings_mut(&mut self) -> &mut Settings {
+        &mut self.settings
+    }
+
+    /// Work counters.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Zero the work counters.
+    pub fn reset_stats(&mut self) {
+        self.stats = Stats::default();
+    }
+
+    /// Step size that the next step will try (`None`: not yet known; the
+    /// initial-step heuristic will run).
+    pub fn step_proposal(&self) -> Option<f64> {
+        self.h_next
+    }
+
+    /// Override the next step size (`None` or a non-positive value: use the
+    /// heuristic).
+    pub fn set_step_proposal(&mut self, h: Option<f64>) {
+        self.h_next = h.filter(|h| *h > 0.0 && h.is_finite());
+    }
+
+    /// Forget the step-size proposal (e.g. after a discontinuous state reset
+    /// by an event); the counters are kept.
+    pub fn reset(&mut self) {
+        self.h_next = None;
+    }
+
+    /// Advance `y` from `t` to exactly `t_end` (`t_end >= t`).
+    ///
+    /// The last step is shortened to land on `t_end`; the un-shortened step
+    /// proposal is kept for the next call. `f`, `J` are re-evaluated at the
+    /// start of each call, so the system may change (inputs jump) between
+    /// calls. Does not allocate.
+    ///
+    /// On error `y` holds the last accepted state, finite, at the time the
+    /// error reports ([`SolverError::time_reached`]).
+    pub fn integrate(
+        &mut self,
+        sys: &mut impl StiffSystem,
+        t: f64,
+        t_end: f64,
+        y: &mut [f64],
+    ) -> Result<(), SolverError> {
+        let n = self.dim;
+        if sys.dim() != n || y.len() != n {
+            return Err(SolverError::InvalidInput("dimension mismatch"));
+        }
+        self.settings.check(n)?;
+        if !(t.is_finite() && t_end.is_finite()) {
+            return Err(SolverError::InvalidInput("t and t_end must be finite"));
+        }
+        if t_end < t {
+            return Err(SolverError::InvalidInput("t_end < t"));
+        }
+        if !y.iter().all(|v| v.is_finite()) {
+            return Err(SolverError::InvalidInput("initial state not finite"));
+        }
+        self.tab = Tableau::for_method(self.settings.method);
+        if t_end == t {
+            return Ok(());
+        }
+
+        let mut t = t;
+        // f0 = f(t, y), and J, f_t at (t, y) are evaluated lazily.
+        sys.rhs(t, y, &mut self.f0);
+        self.stats.rhs_evals += 1;
+        if !all_finite(&self.f0) {
+            return Err(SolverError::NonFiniteRhs { t });
+        }
+        let mut jac_valid = false;
+
+        let fixed = self.settings.fixed_step;
+        let mut h = match (fixed, self.h_next) {
+            (Some(hf), _) => hf,
+            (None, Some(h)) => h,
+            (None, None) => self.initial_step(sys, t, t_end, y),
+        };
+        let mut rejected_last = false;
+        let mut attempts: usize = 0;
+
+        loop {
+            if attempts >= self.settings.max_steps {
+                self.h_next = Some(h);
+                return Err(SolverError::TooManySteps { t });
+            }
+            attempts += 1;
+
+            h = h.min(self.settings.h_max);
+            // Smallest meaningful step at t: below it t + h == t.
+            let h_floor = self.settings.h_min.max(16.0 * f64::EPSILON * t.abs());
+            if !(h >= h_floor) || h == 0.0 {
+                self.h_next = None;
+                return Err(SolverError::StepSizeTooSmall { t, h });
+            }
+            // Land exactly on t_end; avoid a sliver of a last step.
+            let last = t + 1.0001 * h >= t_end;
+            let h_step = if last { t_end - t } else { h };
+
+            if !jac_valid {
+                sys.jacobian(t, y, &mut self.dfdt);
+                self.stats.jacobian_evals += 1;
+                jac_valid = true;
+            }
+
+            let t_new = if last { t_end } else { t + h_step };
+            let attempt = self.step(sys, t, h_step, t_new, y);
+            let err = match attempt {
+                Attempt::Done(_) if fixed.is_some() => 0.0,
+                Attempt::Done(e) => e,
+                Attempt::Failed => f64::INFINITY,
+            };
+
+            if err <= 1.0 {
+                if !last {
+                    // f at the new point is the next step's f0; a non-finite
+                    // value there means the step left the domain: reject.
+                    sys.rhs(t_new, &self.y_new, &mut self.fu);
+                    self.stats.rhs_evals += 1;
+                    if !all_finite(&self.fu) {
+                        self.stats.rejected += 1;
+                        rejected_last = true;
+                        if fixed.is_some() {
+                            self.h_next = None;
+                            return Err(SolverError::StepSizeTooSmall { t, h });
+                        }
+                        h *= FAC_MIN;
+                        continue;
+                    }
+                    core::mem::swap(&mut self.f0, &mut self.fu);
+                }
+                y.copy_from_slice(&self.y_new);
+                t = t_new;
+                self.stats.accepted += 1;
+                jac_valid = false;
+
+                let h_cand = if fixed.is_some() {
+                    h
+                } else {
+                    let fac_max = if rejected_last { 1.0 } else { FAC_MAX };
+                    h_step * self.controller_factor(err).min(fac_max)
+                };
+                rejected_last = false;
+                if last {
+                    // Keep the un-shortened proposal unless the controller
+                    // asks for more.
+                    self.h_next = Some(if h_step < h { h.max(h_cand) } else { h_cand });
+                    return Ok(());
+                }
+                h = h_cand;
+            } else {
+                self.stats.rejected += 1;
+                rejected_last = true;
+                if fixed.is_some() {
+                    self.h_next = None;
+                    return Err(SolverError::StepSizeTooSmall { t, h });
+                }
+                let fac = if err.is_finite() {
+                    self.controller_factor(err).min(1.0)
+                } else {
+                    FAC_MIN
+                };
+                h = h_step * fac;
+            }
+        }
+    }
+
+    /// `clamp(0.9 * err^(-1/(q+1)), FAC_MIN, FAC_MAX)`.
+    fn controller_factor(&self, err: f64) -> f64 {
+        let q1 = f64::from(self.tab.embedded_order + 1);
+        let fac = if err > 0.0 {
+            SAFETY * err.powf(-1.0 / q1)
+        } else {
+            FAC_MAX
+        };
+        fac.clamp(FAC_MIN, FAC_MAX)
+    }
+
+    /// One step attempt of size `h` from `(t, y)`, using `self.f0 = f(t, y)`
+    /// and the Jacobian stored in `sys`. Leaves the candidate in `y_new`.
+    ///
+    /// `t_new` is the end of the step (`t_end` exactly for the last step of
+    /// a call); stages with node 1 are evaluated there so that `f` is never
+    /// sampled past `t_end` by rounding.
+    fn step(
+        &mut self,
+        sys: &mut impl StiffSystem,
+        t: f64,
+        h: f64,
+        t_new: f64,
+        y: &[f64],
+    ) -> Attempt {
+        let n = self.dim;
+        let tab = self.tab;
+        let gh = tab.gamma * h;
+        self.stats.factorizations += 1;
+        if !sys.factor(gh) {
+            return Attempt::Failed;
+        }
+        let s = tab.stages;
+        for i in 0..s {
+            // Stage argument u_i and f(t + alpha_i h, u_i).
+            if i == 0 {
+                self.fu.copy_from_slice(&self.f0);
+            } else {
+                self.u.copy_from_slice(y);
+                for j in 0..i {
+                    let a = tab.a[i][j];
+                    if a != 0.0 {
+                        let kj = &self.k[j * n..(j + 1) * n];
+                        for (u, k) in self.u.iter_mut().zip(kj) {
+                            *u += a * k;
+                        }
+                    }
+                }
+                if !all_finite(&self.u) {
+                    return Attempt::Failed;
+                }
+                let ti = if tab.alpha[i] == 1.0 {
+                    t_new
+                } else {
+                    t + tab.alpha[i] * h
+                };
+                sys.rhs(ti, &self.u, &mut self.fu);
+                self.stats.rhs_evals += 1;
+                if !all_finite(&self.fu) {
+                    return Attempt::Failed;
+                }
+            }
+            // rhs_i = f + sum_j (C_ij/h) k_j + h d_i f_t, times gamma h.
+            let (done, rest) = self.k.split_at_mut(i * n);
+            let ki = &mut rest[..n];
+            let hd = h * tab.d[i];
+            for m in 0..n {
+                let mut r = self.fu[m] + hd * self.dfdt[m];
+                for j in 0..i {
+                    r += (tab.c[i][j] / h) * done[j * n + m];
+                }
+                ki[m] = gh * r;
+            }
+            sys.solve(ki);
+            self.stats.linear_solves += 1;
+            if !all_finite(ki) {
+                return Attempt::Failed;
+            }
+        }
+        // y_new = u_s + k_s; the error estimate is k_s.
+        let ks = &self.k[(s - 1) * n..s * n];
+        let mut sum = 0.0;
+        for m in 0..n {
+            let yn = self.u[m] + ks[m];
+            self.y_new[m] = yn;
+            let sc = self.settings.atol[m] + self.settings.rtol * y[m].abs().max(yn.abs());
+            let e = ks[m] / sc;
+            sum += e * e;
+        }
+        let err = (sum / n.max(1) as f64).sqrt();
+        if !(err.is_finite() && all_finite(&self.y_new)) {
+            return Attempt::Failed;
+        }
+        Attempt::Done(err)
+    }
+
+    /// Initial step size (Hairer, Nørsett & Wanner, Vol. I, II.4): from
+    /// `||y||`, `||f||` and a difference estimate of `||f'||`, bounded by the
+    /// interval length and `h_max`. Uses `u`, `fu` as scratch.
+    fn initial_step(&mut self, sys: &mut impl StiffSystem, t: f64, t_end: f64, y: &[f64]) -> f64 {
+        let n = self.dim.max(1) as f64;
+        let span = t_end - t;
+        let rtol = self.settings.rtol;
+        let mut d0 = 0.0;
+        let mut d1 = 0.0;
+        for m in 0..self.dim {
+            let sc = self.settings.atol[m] + rtol * y[m].abs();
+            d0 += (y[m] / sc).powi(2);
+            d1 += (self.f0[m] / sc).powi(2);
+        }
+        let d0 = (d0 / n).sqrt();
+        let d1 = (d1 / n).sqrt();
+        let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min(span).min(self.settings.h_max);
+        // Explicit Euler probe; shrink if it leaves the domain of f.
+        let mut d2 = f64::NAN;
+        for _ in 0..20 {
+            for m in 0..self.dim {
+                self.u[m] = y[m] + h0 * self.f0[m];
+            }
+            sys.rhs(t + h0, &self.u, &mut self.fu);
+            self.stats.rhs_evals += 1;
+            if all_finite(&self.fu) {
+                let mut s = 0.0;
+                for m in 0..self.dim {
+                    let sc = self.settings.atol[m] + rtol * y[m].abs();
+                    s += ((self.fu[m] - self.f0[m]) / sc).powi(2);
+                }
+                d2 = (s / n).sqrt() / h0;
+                break;
+            }
+            h0 *= 0.1;
+        }
+        if !d2.is_finite() {
+            return h0;
+        }
+        let p1 = f64::from(self.tab.order + 1);
+        let dmax = d1.max(d2);
+        let h1 = if dmax <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / dmax).powf(1.0 / p1)
+        };
+        (100.0 * h0).min(h1).min(span).min(self.settings.h_max)
+    }
+}
+
+/// Step-size safety factor.
+const SAFETY: f64 = 0.9;
+/// Smallest step-size ratio per step (also the shrink factor on failure).
+const FAC_MIN: f64 = 0.2;
+/// Largest step-size ratio per step.
+const FAC_MAX: f64 = 6.0;
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
