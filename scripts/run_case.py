@@ -47,11 +47,32 @@ CASES = {
 }
 
 
-def read_input(case: int):
-    """The fmpy input signal (structured array) of a case."""
-    from fmpy.util import read_csv
+def constant_input(excitations: dict[str, float], stop_time: float = STOP_TIME):
+    """An fmpy input array holding each muscle's excitation constant from 0
+    to stop_time (and no external moment)."""
+    import numpy as np
 
-    return read_csv(str(CASES[case]["input"]))
+    dtype = [("time", np.float64)] + [(f"{m}.excitation", np.float64) for m in MUSCLES]
+    dtype.append(("ankle.externalMoment", np.float64))
+    rows = [(t, *(float(excitations[m]) for m in MUSCLES), 0.0) for t in (0.0, stop_time)]
+    return np.array(rows, dtype=dtype)
+
+
+def read_input(case: int):
+    """The fmpy input signal (structured array) of a case: its CSV file, and
+    ankle.externalMoment = 0 unless the file has that column."""
+    import numpy as np
+    from fmpy.util import read_csv
+    from numpy.lib import recfunctions
+
+    signal = read_csv(str(CASES[case]["input"]))
+    if "ankle.externalMoment" not in signal.dtype.names:
+        # No external moment in the reference scenarios; an explicit zero
+        # also keeps fmpy from warning about an input without a signal.
+        signal = recfunctions.append_fields(
+            signal, "ankle.externalMoment", np.zeros(len(signal)), usemask=False
+        )
+    return signal
 
 
 def case_start_values(case: int, control_mode: int = 1, extra: dict | None = None) -> dict:
@@ -79,6 +100,7 @@ def simulate_case(
     output: list[str] | None = None,
     model_description=None,
     stop_time: float = STOP_TIME,
+    input_signal=None,
 ):
     """Simulate a case and return fmpy's structured result array.
 
@@ -87,6 +109,7 @@ def simulate_case(
     tolerance: the FMU's relative tolerance.
     start_values: further start values (they override the case's).
     output: variables to record (default: every output and input).
+    input_signal: an fmpy input array to use instead of the case's CSV file.
     """
     from fmpy import read_model_description, simulate_fmu
 
@@ -102,7 +125,7 @@ def simulate_case(
         output_interval=step,
         relative_tolerance=tolerance,
         start_values=case_start_values(case, control_mode, start_values),
-        input=read_input(case),
+        input=read_input(case) if input_signal is None else input_signal,
         output=output,
         model_description=model_description,
     )
