@@ -310,8 +310,8 @@ fn main() {
         let varb = camel(&v.variability);
         writeln!(
             out,
-            "    VarInfo {{ vr: {}, name: {:?}, var: {var}, ty: {ty}, causality: Causality::{caus}, variability: Variability::{varb}, start: {:?} }},",
-            v.vr, v.name, v.start
+            "    VarInfo {{ vr: {}, name: {:?}, var: {var}, ty: {ty}, causality: Causality::{caus}, variability: Variability::{varb}, start: {:?}, declared_type: {:?} }},",
+            v.vr, v.name, v.start, v.declared_type
         )
         .unwrap();
     }

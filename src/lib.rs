@@ -7,9 +7,12 @@
 //! and a [`simulation`] that steps it between communication points. The FMI
 //! 2.0 C API in [`fmi2`] is a thin layer over [`simulation`].
 
+pub mod access;
 pub mod activation;
 pub mod arrow;
 pub mod fiber;
+pub mod fmi2;
+pub mod fmu;
 pub mod geometry;
 pub mod init;
 pub mod joint;

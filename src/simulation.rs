@@ -169,7 +169,14 @@ impl Simulation {
     /// Advances from the current time by `h` (> 0) with the inputs held.
     /// On error the simulation stays at the last communication point.
     pub fn step(&mut self, h: f64) -> Result<(), StepError> {
-        let t_end = self.t + h;
+        self.step_to(self.t, self.t + h)
+    }
+
+    /// Advances from `t` (the current time, as the importer counts it) to
+    /// `t_end` with the inputs held. On error the simulation stays at the
+    /// last communication point.
+    pub fn step_to(&mut self, t: f64, t_end: f64) -> Result<(), StepError> {
+        self.t = t;
         self.y_saved.copy_from_slice(&self.y);
         let saved_solver_h = self.solver.step_proposal();
         let result = self

@@ -48,6 +48,29 @@ pub struct VarInfo {
     pub variability: Variability,
     /// The start value as written in the XML.
     pub start: Option<&'static str>,
+    /// The declared type (the Enumeration's SimpleType name), if any.
+    pub declared_type: Option<&'static str>,
+}
+
+impl VarInfo {
+    /// For an Enumeration, whether `value` is one of its items.
+    pub fn is_enumeration_item(&self, value: i32) -> bool {
+        match self.declared_type {
+            Some(t) => ENUM_ITEMS.iter().any(|(ty, _, v)| *ty == t && *v == value),
+            None => true,
+        }
+    }
+
+    /// The items of this variable's Enumeration, as "1 (name), 2 (name)".
+    pub fn enumeration_items(&self) -> String {
+        let t = self.declared_type.unwrap_or("");
+        ENUM_ITEMS
+            .iter()
+            .filter(|(ty, _, _)| *ty == t)
+            .map(|(_, n, v)| format!("{v} ({n})"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
 }
 
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));

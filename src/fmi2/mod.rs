@@ -1,0 +1,904 @@
+//! The FMI 2.0 Co-Simulation C API: a thin layer over a [`CoSimModel`].
+//!
+//! Every exported function does the same few things, in the style of the
+//! FMI Reference FMUs: check the instance pointer, check the call against
+//! the state table ([`state::allowed`]), check the arguments, call the
+//! model, and translate the result into an `fmi2Status` with a message
+//! through the importer's logger. A panic never crosses the boundary: it is
+//! caught, logged, and answered with `fmi2Fatal`.
+//!
+//! Each exported function is checked at compile time against the header's
+//! `fmi2...TYPE` (see the `const _` items at the end).
+
+pub mod instance;
+pub mod logger;
+pub mod model;
+pub mod state;
+
+use crate::access::Value;
+use crate::fmu::AnkleFmu;
+use crate::variables::{Causality, VarInfo, VarType, Variability};
+use fmi_sys::fmi2::*;
+use instance::Instance;
+use logger::{Category, Logger};
+use model::{CoSimModel, StepFailure};
+use state::State;
+use std::ffi::{c_char, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// The model behind the exported functions.
+type Model = AnkleFmu;
+
+const OK: fmi2Status = fmi2Status_fmi2OK;
+const WARNING: fmi2Status = fmi2Status_fmi2Warning;
+const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
+const ERROR: fmi2Status = fmi2Status_fmi2Error;
+const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
+
+/// Runs `f` on the instance behind `c` if `function` is allowed in its
+/// state, catching panics.
+fn with_instance<M: CoSimModel>(
+    c: fmi2Component,
+    function: &str,
+    f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+) -> fmi2Status {
+    if c.is_null() {
+        return ERROR;
+    }
+    let ptr = c as *mut Instance<M>;
+    // SAFETY: a non-null fmi2Component is one this library handed out in
+    // fmi2Instantiate and that has not been freed (FMI 2.0 calling rules).
+    let inst = unsafe { &mut *ptr };
+    if !inst.check_state(function) {
+        return ERROR;
+    }
+    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
+        Ok(status) => status,
+        Err(payload) => {
+            // SAFETY: as above; the closure holding the borrow has ended.
+            let inst = unsafe { &mut *ptr };
+            inst.state = State::Fatal;
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            inst.log(
+                Category::Fatal,
+                &format!(
+                    "{function}: internal error (panic: {what}); the instance can only be freed"
+                ),
+            );
+            FATAL
+        }
+    }
+}
+
+/// The C string at `p`, or None for a null pointer or invalid UTF-8.
+fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
+    if p.is_null() {
+        return None;
+    }
+    // SAFETY: the importer passes NUL-terminated strings (FMI 2.0).
+    unsafe { CStr::from_ptr(p) }.to_str().ok()
+}
+
+/// `n` elements at `p`, or None for a null pointer with n > 0.
+fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: the importer guarantees `n` valid elements at `p`.
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: as in `slice`, and the importer does not alias the buffer.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+fn type_name(t: VarType) -> &'static str {
+    match t {
+        VarType::Real => "Real",
+        VarType::Integer => "Integer",
+        VarType::Boolean => "Boolean",
+        VarType::String => "String",
+    }
+}
+
+/// Looks up `vr` and checks that it is of type `ty`.
+fn variable<M: CoSimModel>(
+    inst: &Instance<M>,
+    function: &str,
+    vr: u32,
+    ty: VarType,
+) -> Option<&'static VarInfo> {
+    match M::variable(vr) {
+        None => {
+            inst.error(function, &format!("unknown value reference {vr}"));
+            None
+        }
+        Some(v) if v.ty != ty => {
+            inst.error(
+                function,
+                &format!(
+                    "{} (value reference {vr}) is a {}, not a {}",
+                    v.name,
+                    type_name(v.ty),
+                    type_name(ty)
+                ),
+            );
+            None
+        }
+        Some(v) => Some(v),
+    }
+}
+
+fn get_values<M: CoSimModel, T>(
+    c: fmi2Component,
+    function: &str,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    ty: VarType,
+    convert: fn(Value) -> Option<T>,
+) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
+        let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(value, nvr)) else {
+            inst.error(function, "null vr or value array with nvr > 0");
+            return ERROR;
+        };
+        for (k, &r) in vrs.iter().enumerate() {
+            let Some(var) = variable(inst, function, r, ty) else {
+                return ERROR;
+            };
+            match inst.model.get(var).map(convert) {
+                Ok(Some(x)) => out[k] = x,
+                Ok(None) => {
+                    inst.error(function, &format!("{}: value of unexpected type", var.name));
+                    return ERROR;
+                }
+                Err(msg) => {
+                    inst.error(function, &format!("{}: {msg}", var.name));
+                    return ERROR;
+                }
+            }
+        }
+        OK
+    })
+}
+
+/// Whether `var` may be set in `state` (FMI 2.0 section 2.2.7): fixed
+/// parameters before initialization ends, inputs whenever fmi2SetXXX is
+/// allowed, outputs and calculated parameters never.
+fn settable(var: &VarInfo, state: State) -> Result<(), String> {
+    match (var.causality, var.variability) {
+        (Causality::Input, _) => Ok(()),
+        (Causality::Parameter, Variability::Fixed) => {
+            if matches!(state, State::Instantiated | State::InitializationMode) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "{} is a fixed parameter: it can be set only before fmi2ExitInitializationMode (state is {})",
+                    var.name,
+                    state.name()
+                ))
+            }
+        }
+        (Causality::Parameter, _) => Ok(()),
+        (Causality::Output, _) => Err(format!("{} is an output and cannot be set", var.name)),
+        (Causality::CalculatedParameter, _) => Err(format!(
+            "{} is a calculated parameter and cannot be set",
+            var.name
+        )),
+        _ => Err(format!("{} cannot be set", var.name)),
+    }
+}
+
+fn set_values<M: CoSimModel, T: Copy>(
+    c: fmi2Component,
+    function: &str,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+    ty: VarType,
+    convert: fn(T) -> Value,
+) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
+        let (Some(vrs), Some(vals)) = (slice(vr, nvr), slice(value, nvr)) else {
+            inst.error(function, "null vr or value array with nvr > 0");
+            return ERROR;
+        };
+        // Check everything first, so a refused call changes nothing.
+        for (&r, &x) in vrs.iter().zip(vals) {
+            let Some(var) = variable(inst, function, r, ty) else {
+                return ERROR;
+            };
+            if let Err(msg) = settable(var, inst.state) {
+                inst.error(function, &msg);
+                return ERROR;
+            }
+            match convert(x) {
+                Value::Real(v) if !v.is_finite() => {
+                    inst.error(
+                        function,
+                        &format!("{} = {v} is not finite; refused", var.name),
+                    );
+                    return ERROR;
+                }
+                Value::Integer(i) if !var.is_enumeration_item(i) => {
+                    inst.error(
+                        function,
+                        &format!(
+                            "{} = {i} is not one of {}",
+                            var.name,
+                            var.enumeration_items()
+                        ),
+                    );
+                    return ERROR;
+                }
+                _ => {}
+            }
+        }
+        let mut status = OK;
+        for (&r, &x) in vrs.iter().zip(vals) {
+            let Some(var) = M::variable(r) else {
+                return ERROR; // looked up above; cannot happen
+            };
+            match inst.model.set(var, convert(x)) {
+                Ok(None) => {}
+                Ok(Some(w)) => {
+                    inst.log(Category::Warning, &format!("{function}: {w}"));
+                    status = WARNING;
+                }
+                Err(msg) => {
+                    inst.error(function, &format!("{}: {msg}", var.name));
+                    return ERROR;
+                }
+            }
+        }
+        status
+    })
+}
+
+fn refuse<M: CoSimModel>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
+        inst.error(function, why);
+        ERROR
+    })
+}
+
+// ---------------------------------------------------------------------------
+// Exported functions
+// ---------------------------------------------------------------------------
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2Instantiate(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    _fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let result = catch_unwind(|| {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-null and pointing at the importer's callback struct,
+        // which is copied here and not kept.
+        let cb = unsafe { *functions };
+        let name = c_str(instance_name).unwrap_or("");
+        let logger = Logger::new(cb.logger, cb.componentEnvironment, name, logging_on != 0);
+        let fail = |msg: &str| {
+            logger.log(Category::Error, &format!("fmi2Instantiate: {msg}"));
+            std::ptr::null_mut()
+        };
+        if instance_name.is_null() || name.is_empty() {
+            return fail("instanceName must be a non-empty string");
+        }
+        if fmu_type != fmi2Type_fmi2CoSimulation {
+            return fail(
+                "this FMU implements Co-Simulation only (fmuType must be fmi2CoSimulation)",
+            );
+        }
+        match c_str(fmu_guid) {
+            Some(g) if g == Model::GUID => {}
+            Some(g) => {
+                return fail(&format!(
+                    "GUID {g} does not match this binary's {}; the modelDescription.xml belongs to another build",
+                    Model::GUID
+                ))
+            }
+            None => return fail("fmuGUID is null"),
+        }
+        let inst: Box<Instance<Model>> = Box::new(Instance::new(logger));
+        Box::into_raw(inst) as fmi2Component
+    });
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(|| {
+        // SAFETY: handed out by fmi2Instantiate and not freed before.
+        drop(unsafe { Box::from_raw(c as *mut Instance<Model>) });
+    });
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n_categories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2SetDebugLogging", |inst| {
+        let on = logging_on != 0;
+        let Some(cats) = slice(categories, n_categories) else {
+            inst.error(
+                "fmi2SetDebugLogging",
+                "null categories with nCategories > 0",
+            );
+            return ERROR;
+        };
+        if cats.is_empty() {
+            inst.logger.set_all(on);
+            return OK;
+        }
+        let mut parsed = Vec::with_capacity(cats.len());
+        for &p in cats {
+            let name = c_str(p).unwrap_or("");
+            match Category::from_name(name.as_bytes()) {
+                Some(cat) => parsed.push(cat),
+                None => {
+                    inst.error(
+                        "fmi2SetDebugLogging",
+                        &format!("unknown log category \"{name}\" (known: logStatusWarning, logStatusError, logStatusFatal, logAll)"),
+                    );
+                    return ERROR;
+                }
+            }
+        }
+        for cat in parsed {
+            inst.logger.set(cat, on);
+        }
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    tolerance_defined: fmi2Boolean,
+    tolerance: fmi2Real,
+    start_time: fmi2Real,
+    _stop_time_defined: fmi2Boolean,
+    _stop_time: fmi2Real,
+) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2SetupExperiment", |inst| {
+        if tolerance_defined != 0 && !(tolerance.is_finite() && tolerance > 0.0) {
+            inst.error(
+                "fmi2SetupExperiment",
+                &format!("tolerance = {tolerance} must be finite and > 0"),
+            );
+            return ERROR;
+        }
+        if !start_time.is_finite() {
+            inst.error(
+                "fmi2SetupExperiment",
+                &format!("startTime = {start_time} must be finite"),
+            );
+            return ERROR;
+        }
+        inst.model
+            .setup_experiment((tolerance_defined != 0).then_some(tolerance), start_time);
+        inst.last_successful_time = start_time;
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2EnterInitializationMode", |inst| {
+        inst.model.enter_initialization();
+        inst.state = State::InitializationMode;
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2ExitInitializationMode", |inst| {
+        let logger = inst.logger.clone();
+        let mut warned = false;
+        let mut log = |cat: Category, msg: String| {
+            warned |= cat == Category::Warning;
+            logger.log(cat, &format!("fmi2ExitInitializationMode: {msg}"));
+        };
+        match inst.model.exit_initialization(&mut log) {
+            Ok(()) => {
+                inst.state = State::StepComplete;
+                inst.last_successful_time = inst.model.time();
+                if warned {
+                    WARNING
+                } else {
+                    OK
+                }
+            }
+            Err(msg) => {
+                inst.error("fmi2ExitInitializationMode", &msg);
+                ERROR
+            }
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2Terminate", |inst| {
+        inst.state = State::Terminated;
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2Reset", |inst| {
+        inst.model = Model::instantiate();
+        inst.state = State::Instantiated;
+        inst.last_successful_time = inst.model.time();
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    get_values::<Model, f64>(
+        c,
+        "fmi2GetReal",
+        vr,
+        nvr,
+        value,
+        VarType::Real,
+        |v| match v {
+            Value::Real(x) => Some(x),
+            _ => None,
+        },
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    get_values::<Model, fmi2Integer>(c, "fmi2GetInteger", vr, nvr, value, VarType::Integer, |v| {
+        match v {
+            Value::Integer(x) => Some(x),
+            _ => None,
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    get_values::<Model, fmi2Boolean>(c, "fmi2GetBoolean", vr, nvr, value, VarType::Boolean, |v| {
+        match v {
+            Value::Boolean(b) => Some(b as fmi2Boolean),
+            _ => None,
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    // The model has no String variables: any value reference is refused.
+    get_values::<Model, fmi2String>(c, "fmi2GetString", vr, nvr, value, VarType::String, |_| {
+        None
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    set_values::<Model, f64>(c, "fmi2SetReal", vr, nvr, value, VarType::Real, Value::Real)
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    set_values::<Model, fmi2Integer>(
+        c,
+        "fmi2SetInteger",
+        vr,
+        nvr,
+        value,
+        VarType::Integer,
+        Value::Integer,
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    set_values::<Model, fmi2Boolean>(c, "fmi2SetBoolean", vr, nvr, value, VarType::Boolean, |b| {
+        Value::Boolean(b != 0)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    set_values::<Model, fmi2String>(c, "fmi2SetString", vr, nvr, value, VarType::String, |_| {
+        Value::Boolean(false)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetFMUstate(c: fmi2Component, _state: *mut fmi2FMUstate) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2GetFMUstate",
+        "FMU state saving is not supported yet (canGetAndSetFMUstate = false)",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, _state: fmi2FMUstate) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2SetFMUstate",
+        "FMU state saving is not supported yet (canGetAndSetFMUstate = false)",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2FreeFMUstate(c: fmi2Component, _state: *mut fmi2FMUstate) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2FreeFMUstate",
+        "FMU state saving is not supported yet (canGetAndSetFMUstate = false)",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    _state: fmi2FMUstate,
+    _size: *mut usize,
+) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2SerializedFMUstateSize",
+        "FMU state serialization is not supported yet (canSerializeFMUstate = false)",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    _state: fmi2FMUstate,
+    _bytes: *mut fmi2Byte,
+    _size: usize,
+) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2SerializeFMUstate",
+        "FMU state serialization is not supported yet (canSerializeFMUstate = false)",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    _bytes: *const fmi2Byte,
+    _size: usize,
+    _state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2DeSerializeFMUstate",
+        "FMU state serialization is not supported yet (canSerializeFMUstate = false)",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _v_unknown: *const fmi2ValueReference,
+    _n_unknown: usize,
+    _v_known: *const fmi2ValueReference,
+    _n_known: usize,
+    _dv_known: *const fmi2Real,
+    _dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2GetDirectionalDerivative",
+        "directional derivatives are not provided (providesDirectionalDerivative = false)",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2SetRealInputDerivatives",
+        "input derivatives are not supported (canInterpolateInputs = false)",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2GetRealOutputDerivatives",
+        "output derivatives are not provided (maxOutputDerivativeOrder = 0)",
+    )
+}
+
+/// How far `currentCommunicationPoint` may be from the FMU's time (relative
+/// to the time's magnitude) and still be taken as equal: importers that sum
+/// step sizes and importers that multiply them differ by rounding.
+const TIME_MATCH: f64 = 1e-9;
+
+#[no_mangle]
+pub extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    current_communication_point: fmi2Real,
+    communication_step_size: fmi2Real,
+    _no_set_fmu_state_prior: fmi2Boolean,
+) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2DoStep", |inst| {
+        let (t, h) = (current_communication_point, communication_step_size);
+        if !(h.is_finite() && h > 0.0) {
+            inst.error(
+                "fmi2DoStep",
+                &format!("communicationStepSize = {h} must be finite and > 0"),
+            );
+            return ERROR;
+        }
+        let now = inst.model.time();
+        if !t.is_finite() || (t - now).abs() > TIME_MATCH * now.abs().max(h).max(1.0) {
+            inst.error(
+                "fmi2DoStep",
+                &format!("currentCommunicationPoint = {t} is not the FMU's current time {now}"),
+            );
+            return ERROR;
+        }
+        let logger = inst.logger.clone();
+        let mut warned = false;
+        let mut log = |cat: Category, msg: String| {
+            warned |= cat == Category::Warning;
+            logger.log(cat, &format!("fmi2DoStep: {msg}"));
+        };
+        match inst.model.do_step(t, h, &mut log) {
+            Ok(()) => {
+                inst.last_successful_time = inst.model.time();
+                if warned {
+                    WARNING
+                } else {
+                    OK
+                }
+            }
+            Err(StepFailure::Discard(msg)) => {
+                inst.state = State::StepFailed;
+                inst.error(
+                    "fmi2DoStep",
+                    &format!("{msg}; the outputs keep their values at t = {now}"),
+                );
+                DISCARD
+            }
+            Err(StepFailure::Error(msg)) => {
+                inst.state = State::Error;
+                inst.error("fmi2DoStep", &msg);
+                ERROR
+            }
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2CancelStep",
+        "fmi2DoStep is synchronous; there is no step to cancel",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    _value: *mut fmi2Status,
+) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2GetStatus",
+        "fmi2DoStep is synchronous: there is no pending or asynchronous status",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2GetRealStatus", |inst| {
+        if kind != fmi2StatusKind_fmi2LastSuccessfulTime {
+            inst.error(
+                "fmi2GetRealStatus",
+                "only fmi2LastSuccessfulTime is available",
+            );
+            return ERROR;
+        }
+        match slice_mut(value, 1) {
+            Some(v) => {
+                v[0] = inst.last_successful_time;
+                OK
+            }
+            None => {
+                inst.error("fmi2GetRealStatus", "value is null");
+                ERROR
+            }
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2GetIntegerStatus",
+        "no integer status is defined by FMI 2.0",
+    )
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2GetBooleanStatus", |inst| {
+        if kind != fmi2StatusKind_fmi2Terminated {
+            inst.error("fmi2GetBooleanStatus", "only fmi2Terminated is available");
+            return ERROR;
+        }
+        match slice_mut(value, 1) {
+            Some(v) => {
+                // The slave never asks to end the simulation.
+                v[0] = 0;
+                OK
+            }
+            None => {
+                inst.error("fmi2GetBooleanStatus", "value is null");
+                ERROR
+            }
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    _value: *mut fmi2String,
+) -> fmi2Status {
+    refuse::<Model>(
+        c,
+        "fmi2GetStringStatus",
+        "fmi2DoStep is synchronous: there is no pending status",
+    )
+}
+
+// Every exported function has the signature the official header declares.
+const _: fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+const _: fmi2GetVersionTYPE = Some(fmi2GetVersion);
+const _: fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
+const _: fmi2InstantiateTYPE = Some(fmi2Instantiate);
+const _: fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
+const _: fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
+const _: fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
+const _: fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
+const _: fmi2TerminateTYPE = Some(fmi2Terminate);
+const _: fmi2ResetTYPE = Some(fmi2Reset);
+const _: fmi2GetRealTYPE = Some(fmi2GetReal);
+const _: fmi2GetIntegerTYPE = Some(fmi2GetInteger);
+const _: fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
+const _: fmi2GetStringTYPE = Some(fmi2GetString);
+const _: fmi2SetRealTYPE = Some(fmi2SetReal);
+const _: fmi2SetIntegerTYPE = Some(fmi2SetInteger);
+const _: fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
+const _: fmi2SetStringTYPE = Some(fmi2SetString);
+const _: fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
+const _: fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
+const _: fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
+const _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
+const _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
+const _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
+const _: fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+const _: fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
+const _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
+const _: fmi2DoStepTYPE = Some(fmi2DoStep);
+const _: fmi2CancelStepTYPE = Some(fmi2CancelStep);
+const _: fmi2GetStatusTYPE = Some(fmi2GetStatus);
+const _: fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
+const _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
+const _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
+const _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);

@@ -1,0 +1,55 @@
+//! What the FMI layer needs from a model: the only coupling between
+//! [`super`] and the ankle. Another model is another implementation.
+
+use super::logger::Category;
+use crate::access::Value;
+use crate::variables::VarInfo;
+
+/// A message for the importer's logger.
+pub type Log<'a> = &'a mut dyn FnMut(Category, String);
+
+/// Why a step did not complete.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepFailure {
+    /// The step could not be taken; the model is unchanged (fmi2Discard).
+    Discard(String),
+    /// The model is no longer usable (fmi2Error).
+    Error(String),
+}
+
+/// A Co-Simulation model behind the generic FMI 2.0 layer.
+pub trait CoSimModel: Sized {
+    /// The GUID compiled into the binary (from modelDescription.xml).
+    const GUID: &'static str;
+
+    /// A model with every variable at its start value.
+    fn instantiate() -> Self;
+
+    /// The variable with value reference `vr`.
+    fn variable(vr: u32) -> Option<&'static VarInfo>;
+
+    /// The value of `var`. In initialization mode outputs are the initial
+    /// values the current parameters and inputs give.
+    fn get(&self, var: &VarInfo) -> Result<Value, String>;
+
+    /// Sets `var`, already checked by the FMI layer for type, causality,
+    /// variability, finiteness and enumeration items. `Ok(Some(w))`: set with
+    /// a warning.
+    fn set(&mut self, var: &VarInfo, value: Value) -> Result<Option<String>, String>;
+
+    /// fmi2SetupExperiment.
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64);
+
+    /// fmi2EnterInitializationMode.
+    fn enter_initialization(&mut self);
+
+    /// fmi2ExitInitializationMode: validates and initializes. On error the
+    /// model stays in initialization mode, unchanged.
+    fn exit_initialization(&mut self, log: Log) -> Result<(), String>;
+
+    /// The model's current time.
+    fn time(&self) -> f64;
+
+    /// Advances from `t` (the current time) by `h`.
+    fn do_step(&mut self, t: f64, h: f64, log: Log) -> Result<(), StepFailure>;
+}

@@ -1,0 +1,137 @@
+//! The ankle as the FMI layer's [`CoSimModel`]: variables by value
+//! reference, initialization and stepping of a [`Simulation`].
+
+use crate::access::{SetWarning, Value};
+use crate::fmi2::logger::Category;
+use crate::fmi2::model::{CoSimModel, Log, StepFailure};
+use crate::init::FiberStart;
+use crate::params::ModelParams;
+use crate::simulation::{Simulation, DEFAULT_TOLERANCE};
+use crate::variables::{self, Causality, VarInfo};
+
+/// Where the instance is in its life, as far as the model cares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    /// Before fmi2ExitInitializationMode: parameters may change.
+    Configuring,
+    /// Initialized: stepping.
+    Running,
+}
+
+/// An FMU instance's model: a simulation of the default ankle.
+#[derive(Clone, Debug)]
+pub struct AnkleFmu {
+    sim: Simulation,
+    phase: Phase,
+    start_time: f64,
+}
+
+impl AnkleFmu {
+    /// The simulation (tests, tools).
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The simulation that initialization would give now, for reading
+    /// initial outputs in initialization mode.
+    fn initialized_preview(&self) -> Result<Simulation, String> {
+        let mut s = self.sim.clone();
+        s.initialize(self.start_time).map_err(|e| e.to_string())?;
+        Ok(s)
+    }
+}
+
+impl CoSimModel for AnkleFmu {
+    const GUID: &'static str = variables::GUID;
+
+    fn instantiate() -> Self {
+        let mut sim = Simulation::new(ModelParams::default());
+        // Inputs start at their XML start values.
+        for v in variables::VARIABLES.iter() {
+            if v.causality == Causality::Input {
+                if let Some(x) = v.start.and_then(|s| s.parse::<f64>().ok()) {
+                    let _ = sim.set(v.var, Value::Real(x));
+                }
+            }
+        }
+        AnkleFmu {
+            sim,
+            phase: Phase::Configuring,
+            start_time: 0.0,
+        }
+    }
+
+    fn variable(vr: u32) -> Option<&'static VarInfo> {
+        variables::lookup(vr)
+    }
+
+    fn get(&self, var: &VarInfo) -> Result<Value, String> {
+        let needs_state = matches!(var.causality, Causality::Output);
+        if needs_state && self.phase == Phase::Configuring {
+            return Ok(self.initialized_preview()?.get(var.var));
+        }
+        Ok(self.sim.get(var.var))
+    }
+
+    fn set(&mut self, var: &VarInfo, value: Value) -> Result<Option<String>, String> {
+        match self.sim.set(var.var, value) {
+            Ok(None) => Ok(None),
+            Ok(Some(SetWarning::Clamped { given, used })) => Ok(Some(format!(
+                "{} = {given} is outside its range; clamped to {used}",
+                var.name
+            ))),
+            Err(e) => Err(format!("value refused: {e:?}")),
+        }
+    }
+
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) {
+        self.sim
+            .set_tolerance(tolerance.unwrap_or(DEFAULT_TOLERANCE));
+        self.start_time = start_time;
+    }
+
+    fn enter_initialization(&mut self) {}
+
+    fn exit_initialization(&mut self, log: Log) -> Result<(), String> {
+        let mut trial = self.sim.clone();
+        let starts = trial
+            .initialize(self.start_time)
+            .map_err(|e| e.to_string())?;
+        for (m, s) in trial.params().muscles.iter().zip(&starts) {
+            if *s == FiberStart::AtMinimum && m.enabled {
+                log(
+                    Category::Warning,
+                    format!(
+                        "{}: no static equilibrium between the shortest fiber and a slack tendon; the fiber starts at its minimum length",
+                        m.key
+                    ),
+                );
+            }
+        }
+        self.sim = trial;
+        self.phase = Phase::Running;
+        log(
+            Category::All,
+            format!(
+                "initialized at t = {} with relative tolerance {}",
+                self.start_time,
+                self.sim.tolerance()
+            ),
+        );
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        match self.phase {
+            Phase::Configuring => self.start_time,
+            Phase::Running => self.sim.time(),
+        }
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: Log) -> Result<(), StepFailure> {
+        let result = self.sim.step_to(t, t + h);
+        self.sim
+            .take_new_warnings(|msg| log(Category::Warning, msg));
+        result.map_err(|e| StepFailure::Discard(e.to_string()))
+    }
+}
