@@ -1,37 +1,45 @@
-//! Adaptive Rosenbrock integrator (RODAS4) for stiff ODEs.
+//! Adaptive Rosenbrock integrator (RODAS4, optionally Rodas5P) for stiff ODEs.
 //!
-//! # Method
+//! # Methods
 //!
-//! RODAS4: the 6-stage, order-4, L-stable, stiffly accurate Rosenbrock
-//! method of E. Hairer and G. Wanner, *Solving Ordinary Differential
-//! Equations II*, 2nd ed., Springer 1996, Sects. IV.7 and VI.4 (code RODAS),
-//! with its embedded order-3 solution. The coefficients are those of
-//! Hairer's Fortran code `rodas.f` (subroutine `ROCOE`, `METH = 1`), in the
-//! "transformed" form (`a_ij`, `c_ij`, `d_i`) that avoids matrix-vector
-//! products with `J`; the same numbers appear in OrdinaryDiffEq.jl
-//! (`Rodas4Tableau` in `src/tableaus/rosenbrock_tableaus.jl`). The order is
-//! verified by a fixed-step convergence test in `tests/solver_canonical.rs`.
+//! [`Method::Rodas4`] (default): the 6-stage, order-4, L-stable, stiffly
+//! accurate Rosenbrock method of E. Hairer and G. Wanner, *Solving Ordinary
+//! Differential Equations II*, 2nd ed., Springer 1996, Sects. IV.7 and VI.4
+//! (code RODAS), with its embedded order-3 solution. The coefficients are
+//! those of Hairer's Fortran code `rodas.f` (subroutine `ROCOE`,
+//! `METH = 1`), in the "transformed" form (`a_ij`, `C_ij`, `d_i`) that
+//! avoids matrix-vector products with `J`; the same numbers appear in
+//! OrdinaryDiffEq.jl (`Rodas4Tableau`, `src/tableaus/rosenbrock_tableaus.jl`).
 //!
-//! One step from `(t, y)` with step `h`, stages `i = 1..6`:
+//! [`Method::Rodas5P`]: the 8-stage, order-5(4) method of G. Steinebach
+//! (BIT Numer. Math. 63, 2023), coefficients from OrdinaryDiffEq.jl
+//! (`Rodas5PTableau`). It was built to avoid the order reduction RODAS4
+//! shows on very stiff components (Prothero-Robinson problem); the tests
+//! show the effect on Robertson's problem at tight tolerances.
+//!
+//! Both orders are verified by fixed-step convergence tests in
+//! `tests/solver_canonical.rs`.
+//!
+//! One step from `(t, y)` with step `h`, stages `i = 1..s`:
 //!
 //! ```text
 //! u_i  = y + sum_{j<i} a_ij k_j
-//! (I/(gamma h) - J) k_i = f(t + c_i h, u_i) + sum_{j<i} (C_ij / h) k_j + h d_i f_t
+//! (I/(gamma h) - J) k_i = f(t + alpha_i h, u_i) + sum_{j<i} (C_ij / h) k_j + h d_i f_t
 //! ```
 //!
-//! with `J = df/dy(t, y)`, `f_t = df/dt(t, y)`. The tableau is stiffly
-//! accurate: `u_6 = u_5 + k_5` is the embedded order-3 solution, the new
-//! solution is `y_new = u_6 + k_6`, and `k_6` itself is the error estimate.
-//! Because the [`StiffSystem`] factors `W = I - gamma h J`, the solver
-//! computes `k_i = W^{-1} (gamma h * rhs_i)`.
+//! with `J = df/dy(t, y)`, `f_t = df/dt(t, y)`. Both tableaus are stiffly
+//! accurate: `u_s` (the last stage argument) is the embedded solution, the
+//! new solution is `y_new = u_s + k_s`, and `k_s` itself is the error
+//! estimate. Because the [`StiffSystem`] factors `W = I - gamma h J`, the
+//! solver computes `k_i = W^{-1} (gamma h * rhs_i)`.
 //!
 //! # Step-size control
 //!
-//! Error norm: weighted RMS of `k_6` with
+//! Error norm: weighted RMS of `k_s` with
 //! `sc_i = atol_i + rtol * max(|y_i|, |y_new_i|)`. A step is accepted when
-//! the norm is `<= 1`. New step `h * clamp(0.9 * err^(-1/4), 0.2, 6)` (the
-//! exponent is `1/(q+1)`, `q = 3` the order of the embedded solution); no
-//! growth directly after a rejection (Hairer's `rodas.f` does the same).
+//! the norm is `<= 1`. New step `h * clamp(0.9 * err^(-1/(q+1)), 0.2, 6)`,
+//! `q` the order of the embedded solution (3 for RODAS4, 4 for Rodas5P);
+//! no growth directly after a rejection (as in Hairer's `rodas.f`).
 //! Failed factorizations and non-finite stage values reject the step and
 //! shrink `h` by the factor 0.2. After a rejection the Jacobian and `f(t, y)`
 //! are reused; only `W` is refactored.
@@ -52,13 +60,18 @@ use core::fmt;
 use super::StiffSystem;
 
 /// Most stages of any tableau offered here.
-const MAX_STAGES: usize = 6;
+const MAX_STAGES: usize = 8;
 
 /// Which Rosenbrock tableau to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
-    /// RODAS4 (Hairer & Wanner), order 4(3), 6 stages, L-stable.
+    /// RODAS4 (Hairer & Wanner), order 4(3), 6 stages, L-stable. Shows
+    /// order reduction on very stiff components at tight tolerances
+    /// (Prothero-Robinson type), see the tests.
     Rodas4,
+    /// Rodas5P (Steinebach 2023), order 5(4), 8 stages, L-stable, designed
+    /// to avoid the Prothero-Robinson order reduction of RODAS4.
+    Rodas5P,
 }
 
 /// Coefficients of a stiffly accurate Rosenbrock method in transformed form.
@@ -127,16 +140,110 @@ impl Tableau {
             gamma: 0.25,
             a,
             c,
-            alpha: [0.0, 0.386, 0.21, 0.63, 1.0, 1.0],
-            d: [0.25, -0.1043, 0.1035, -0.0362, 0.0, 0.0],
+            alpha: [0.0, 0.386, 0.21, 0.63, 1.0, 1.0, 0.0, 0.0],
+            d: [0.25, -0.1043, 0.1035, -0.0362, 0.0, 0.0, 0.0, 0.0],
             order: 4,
             embedded_order: 3,
+        }
+    }
+
+    /// Rodas5P: G. Steinebach, "Construction of Rosenbrock-Wanner method
+    /// Rodas5P and numerical benchmarks within the Julia Differential
+    /// Equations package", BIT Numer. Math. 63 (2023) 27. Coefficients as in
+    /// OrdinaryDiffEq.jl `Rodas5PTableau`; stages 7 and 8 evaluate at
+    /// `u_6 + k_6` and `u_7 + k_7` (written as rows of `a` here), the new
+    /// solution is `u_8 + k_8`, the error estimate `k_8`.
+    const fn rodas5p() -> Self {
+        let mut a = [[0.0; MAX_STAGES]; MAX_STAGES];
+        let mut c = [[0.0; MAX_STAGES]; MAX_STAGES];
+        a[1][0] = 3.0;
+        a[2][0] = 2.849_394_379_747_939;
+        a[2][1] = 0.458_422_422_044_639_23;
+        a[3][0] = -6.954_028_509_809_101;
+        a[3][1] = 2.489_845_061_869_568;
+        a[3][2] = -10.358_996_098_473_584;
+        a[4][0] = 2.802_998_627_562_896_4;
+        a[4][1] = 0.507_246_473_622_820_6;
+        a[4][2] = -0.398_831_254_177_052_4;
+        a[4][3] = -0.047_211_872_304_046_41;
+        a[5][0] = -7.502_846_399_306_121;
+        a[5][1] = 2.561_846_144_803_919;
+        a[5][2] = -11.627_539_656_261_098;
+        a[5][3] = -0.182_687_676_599_422_56;
+        a[5][4] = 0.030_198_172_008_377_946;
+        let mut j = 0;
+        while j < 5 {
+            a[6][j] = a[5][j];
+            a[7][j] = a[5][j];
+            j += 1;
+        }
+        a[6][5] = 1.0;
+        a[7][5] = 1.0;
+        a[7][6] = 1.0;
+
+        c[1][0] = -14.155_112_264_123_755;
+        c[2][0] = -17.972_960_358_859_52;
+        c[2][1] = -2.859_693_295_451_294;
+        c[3][0] = 147.121_502_757_117_16;
+        c[3][1] = -1.412_214_027_182_13;
+        c[3][2] = 71.689_402_513_023_58;
+        c[4][0] = 165.435_170_248_716_76;
+        c[4][1] = -0.459_282_345_649_112_6;
+        c[4][2] = 42.909_383_369_586_03;
+        c[4][3] = -5.961_986_721_573_306;
+        c[5][0] = 24.854_864_614_690_072;
+        c[5][1] = -3.000_922_700_283_218_6;
+        c[5][2] = 47.493_111_002_076_8;
+        c[5][3] = 5.581_419_782_155_812_5;
+        c[5][4] = -0.661_069_182_524_947_1;
+        c[6][0] = 30.912_732_140_285_99;
+        c[6][1] = -3.120_824_334_993_797_4;
+        c[6][2] = 77.799_546_460_708_92;
+        c[6][3] = 34.286_460_282_947_83;
+        c[6][4] = -19.097_331_116_725_623;
+        c[6][5] = -28.087_943_162_872_662;
+        c[7][0] = 37.802_771_233_905_63;
+        c[7][1] = -3.257_196_902_907_227_6;
+        c[7][2] = 112.269_188_494_963_27;
+        c[7][3] = 66.934_723_124_404_7;
+        c[7][4] = -40.066_189_370_910_02;
+        c[7][5] = -54.667_802_628_779_68;
+        c[7][6] = -9.488_616_523_096_27;
+
+        Self {
+            stages: 8,
+            gamma: 0.211_937_563_194_290_14,
+            a,
+            c,
+            alpha: [
+                0.0,
+                0.635_812_689_582_870_4,
+                0.409_579_839_339_753_5,
+                0.976_930_672_506_071_6,
+                0.428_840_360_955_866_4,
+                1.0,
+                1.0,
+                1.0,
+            ],
+            d: [
+                0.211_937_563_194_290_14,
+                -0.423_875_126_388_580_27,
+                -0.338_462_712_623_592_4,
+                1.804_645_287_288_273_4,
+                2.325_825_639_765_069,
+                0.0,
+                0.0,
+                0.0,
+            ],
+            order: 5,
+            embedded_order: 4,
         }
     }
 
     const fn for_method(m: Method) -> Self {
         match m {
             Method::Rodas4 => Self::rodas4(),
+            Method::Rodas5P => Self::rodas5p(),
         }
     }
 }
@@ -258,7 +365,7 @@ impl Settings {
         if !(self.h_min >= 0.0 && self.h_min.is_finite()) {
             return Err(SolverError::InvalidInput("h_min must be finite and >= 0"));
         }
-        if !(self.h_max > 0.0) {
+        if self.h_max.is_nan() || self.h_max <= 0.0 {
             return Err(SolverError::InvalidInput("h_max must be > 0"));
         }
         if let Some(h) = self.fixed_step {
@@ -289,7 +396,7 @@ pub struct Stats {
     pub linear_solves: u64,
 }
 
-/// Adaptive RODAS4 integrator with preallocated workspace.
+/// Adaptive Rosenbrock integrator (RODAS4 / Rodas5P) with preallocated workspace.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rosenbrock {
     settings: Settings,
@@ -388,6 +495,13 @@ impl Rosenbrock {
     ///
     /// On error `y` holds the last accepted state, finite, at the time the
     /// error reports ([`SolverError::time_reached`]).
+    ///
+    /// Domain checks: every stage value and `f` at every stage must be
+    /// finite, and within a call `f(t_new, y_new)` (needed anyway as the next
+    /// step's start) must be finite too, else the step is rejected. For the
+    /// step that ends the call `f(t_end, y)` is not evaluated (the next call
+    /// evaluates it, inputs may have changed); if it is non-finite there, the
+    /// next call returns [`SolverError::NonFiniteRhs`] without changing `y`.
     pub fn integrate(
         &mut self,
         sys: &mut impl StiffSystem,
@@ -442,7 +556,7 @@ impl Rosenbrock {
             h = h.min(self.settings.h_max);
             // Smallest meaningful step at t: below it t + h == t.
             let h_floor = self.settings.h_min.max(16.0 * f64::EPSILON * t.abs());
-            if !(h >= h_floor) || h == 0.0 {
+            if h.is_nan() || h < h_floor || h == 0.0 {
                 self.h_next = None;
                 return Err(SolverError::StepSizeTooSmall { t, h });
             }
@@ -617,6 +731,8 @@ impl Rosenbrock {
     /// Initial step size (Hairer, Nørsett & Wanner, Vol. I, II.4): from
     /// `||y||`, `||f||` and a difference estimate of `||f'||`, bounded by the
     /// interval length and `h_max`. Uses `u`, `fu` as scratch.
+    // Several equally long slices are indexed together; index loops read best.
+    #[allow(clippy::needless_range_loop)]
     fn initial_step(&mut self, sys: &mut impl StiffSystem, t: f64, t_end: f64, y: &[f64]) -> f64 {
         let n = self.dim.max(1) as f64;
         let span = t_end - t;
