@@ -25,4 +25,5 @@ pub mod simulation;
 pub mod solver;
 pub mod system;
 pub mod tendon;
+pub mod thelen2003;
 pub mod variables;
