@@ -17,6 +17,7 @@ pub mod geometry;
 pub mod init;
 pub mod joint;
 pub mod muscle;
+pub mod netlist;
 pub mod outputs;
 pub mod params;
 pub mod pennation;
