@@ -98,7 +98,11 @@ pub struct InvalidProperty {
 
 impl std::fmt::Display for InvalidProperty {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} = {} is invalid: {}", self.name, self.value, self.requirement)
+        write!(
+            f,
+            "{} = {} is invalid: {}",
+            self.name, self.value, self.requirement
+        )
     }
 }
 
@@ -123,7 +127,10 @@ impl ThelenParams {
             ("KshapePassive", self.kshape_passive),
             ("Af", self.af),
             ("activation_time_constant", self.activation_time_constant),
-            ("deactivation_time_constant", self.deactivation_time_constant),
+            (
+                "deactivation_time_constant",
+                self.deactivation_time_constant,
+            ),
             ("max_contraction_velocity", self.max_contraction_velocity),
         ] {
             if !(v.is_finite() && v > 0.0) {
@@ -226,12 +233,7 @@ pub fn tendon_force_strain<S: Scalar>(strain: S, p: &ThelenParams) -> S {
 /// linearly with the value and slope at the nearer end (fm = 0, or
 /// fm = threshold·a·fal·Flen). The second return value says whether the
 /// linear extrapolation acted.
-pub fn fiber_velocity_normalized<S: Scalar>(
-    a: S,
-    fal: S,
-    fm: S,
-    p: &ThelenParams,
-) -> (S, bool) {
+pub fn fiber_velocity_normalized<S: Scalar>(a: S, fal: S, fm: S, p: &ThelenParams) -> (S, bool) {
     let af = p.af;
     let flen = p.flen;
     let afl = a * fal;
@@ -447,11 +449,7 @@ pub fn musculotendon<S: Scalar>(
     let dlce = dlce_n * (p.max_contraction_velocity * l0);
 
     // calcMuscleDynamicsInfo.
-    let active = if clamped {
-        c(0.0)
-    } else {
-        ac * fal * fv * f0
-    };
+    let active = if clamped { c(0.0) } else { ac * fal * fv * f0 };
     let ft = fse * f0;
     MuscleState {
         mtu_length: lmt,
