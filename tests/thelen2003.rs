@@ -626,6 +626,7 @@ const THESIS: Swap = Swap {
 };
 
 /// The fiber velocity and tendon force of the mixed muscle; (dLM/dt, FT, LM reported).
+#[allow(clippy::too_many_arguments)]
 fn mixed_muscle<S: Scalar>(
     m: &MuscleParams,
     p: &ThelenParams,
