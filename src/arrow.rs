@@ -13,7 +13,7 @@
 use nalgebra::{Matrix2, Vector2};
 
 /// The Jacobian's blocks and W's factorization for one muscle.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct MuscleBlocks {
     /// d(muscle rates)/d(muscle states).
     jmm: Matrix2<f64>,
@@ -43,7 +43,7 @@ impl Default for MuscleBlocks {
 }
 
 /// Arrow Jacobian of a system with a 2-state joint and `n` 2-state muscles.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ArrowJacobian {
     jjj: Matrix2<f64>,
     muscles: Vec<MuscleBlocks>,
@@ -63,6 +63,11 @@ impl ArrowJacobian {
             muscles: vec![MuscleBlocks::default(); muscles],
             schur_inv: Matrix2::identity(),
         }
+    }
+
+    /// Number of muscle blocks.
+    pub fn muscle_count(&self) -> usize {
+        self.muscles.len()
     }
 
     /// Sets the joint block d(theta', omega')/d(theta, omega).

@@ -8,9 +8,19 @@ use crate::init::FiberStart;
 use crate::params::ModelParams;
 use crate::simulation::{Simulation, DEFAULT_TOLERANCE};
 use crate::variables::{self, Causality, VarInfo};
+use bincode::Options;
+
+/// The encoding of a serialized model state: bincode with fixed-width
+/// integers (f64 as their exact bits) and a size limit, so malformed bytes
+/// cannot make it allocate without bound.
+fn encoding() -> impl Options {
+    bincode::DefaultOptions::new()
+        .with_fixint_encoding()
+        .with_limit(1 << 24)
+}
 
 /// Where the instance is in its life, as far as the model cares.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 enum Phase {
     /// Before fmi2ExitInitializationMode: parameters may change.
     Configuring,
@@ -19,7 +29,7 @@ enum Phase {
 }
 
 /// An FMU instance's model: a simulation of the default ankle.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct AnkleFmu {
     sim: Simulation,
     phase: Phase,
@@ -126,6 +136,35 @@ impl CoSimModel for AnkleFmu {
             Phase::Configuring => self.start_time,
             Phase::Running => self.sim.time(),
         }
+    }
+
+    fn serialize(&self) -> Result<Vec<u8>, String> {
+        encoding()
+            .serialize(self)
+            .map_err(|e| format!("cannot serialize the model state: {e}"))
+    }
+
+    fn deserialize(bytes: &[u8]) -> Result<Self, String> {
+        let m: AnkleFmu = encoding()
+            .deserialize(bytes)
+            .map_err(|e| format!("serialized model state is malformed: {e}"))?;
+        let keys: Vec<&str> = m
+            .sim
+            .params()
+            .muscles
+            .iter()
+            .map(|m| m.key.as_str())
+            .collect();
+        if keys != variables::MUSCLE_KEYS {
+            return Err(format!(
+                "serialized model state has muscles {keys:?}, this FMU {:?}",
+                variables::MUSCLE_KEYS
+            ));
+        }
+        if !m.sim.is_consistent() || !m.start_time.is_finite() {
+            return Err("serialized model state is inconsistent (sizes or values)".into());
+        }
+        Ok(m)
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: Log) -> Result<(), StepFailure> {

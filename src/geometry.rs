@@ -6,14 +6,14 @@ use crate::scalar::{c, Scalar};
 /// A quartic musculotendon length lMT(theta) = c0 + c1·theta + ... + c4·theta⁴,
 /// valid on `[min_angle, max_angle]` and continued linearly with the edge's
 /// value and slope outside it, so length and moment arm stay continuous.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PathPolynomial {
     /// Coefficients c0..c4 (m, m/rad, ...).
     pub coefficients: [f64; 5],
 }
 
 /// The angle range on which the path polynomials were fitted.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AngleRange {
     pub min: f64,
     pub max: f64,

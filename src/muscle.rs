@@ -25,7 +25,7 @@ const FV_ARG_MAX: f64 = 1.79;
 
 /// Which of the model's guards acted in an evaluation (MODEL.md 6 and 7);
 /// the FMU reports each once per instance and muscle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Guards {
     /// The force-velocity argument was replaced or clamped (a·fl < 1e-6 or
     /// f outside [0.01, 1.79]).

@@ -5,7 +5,7 @@ use crate::pennation::pennation_angle;
 use crate::system::{activation_index, AnkleSystem, OMEGA, THETA};
 
 /// Everything reported about one muscle. Units as in modelDescription.xml.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MuscleOutputs {
     pub activation: f64,
     pub tendon_force: f64,
@@ -23,7 +23,7 @@ pub struct MuscleOutputs {
 }
 
 /// Everything reported about the joint.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct JointOutputs {
     pub angle: f64,
     pub angular_velocity: f64,
@@ -32,7 +32,7 @@ pub struct JointOutputs {
 }
 
 /// All outputs at one instant.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outputs {
     pub joint: JointOutputs,
     pub muscles: Vec<MuscleOutputs>,

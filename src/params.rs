@@ -6,7 +6,7 @@ use crate::fiber::GuntherParams;
 use crate::geometry::{AngleRange, PathPolynomial};
 
 /// How the fiber and tendon share the musculotendon length (MODEL.md 7, 8).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum ControlMode {
     /// Elastic tendon; the fiber length is a state (MODEL.md 7).
     Musculotendon = 1,
@@ -15,7 +15,7 @@ pub enum ControlMode {
 }
 
 /// Where the initial activation comes from (MODEL.md 10).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum ActivationInit {
     /// The steady state of the excitation when initialization mode is exited.
     SteadyState = 1,
@@ -24,7 +24,7 @@ pub enum ActivationInit {
 }
 
 /// Where the initial fiber length comes from in musculotendon mode (MODEL.md 10).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum FiberInit {
     /// Static equilibrium with the fiber at rest (longest root).
     Equilibrium = 1,
@@ -47,7 +47,7 @@ enum_from_i32!(ActivationInit, SteadyState = 1, Given = 2);
 enum_from_i32!(FiberInit, Equilibrium = 1, TendonForce = 2);
 
 /// One musculotendon unit (MODEL.md 2 and 3).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MuscleParams {
     /// The key the muscle's variables are named with (`soleus`, ...).
     pub key: String,
@@ -70,7 +70,7 @@ pub struct MuscleParams {
 }
 
 /// Constants shared by all muscles (MODEL.md 2, thesis table 3.1).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MuscleConstants {
     /// Width of the active force-length parabola.
     pub width: f64,
@@ -120,7 +120,7 @@ impl Default for MuscleConstants {
 }
 
 /// Everything that defines one simulation of the ankle.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ModelParams {
     pub control_mode: ControlMode,
     pub activation_init: ActivationInit,
@@ -238,7 +238,7 @@ impl Default for ModelParams {
             initial_angle: 0.0,
             initial_angular_velocity: 0.0,
             angle_range: AngleRange {
-                min: -0.7853981633974483,
+                min: -std::f64::consts::FRAC_PI_4,
                 max: 0.6108652381980153,
             },
         }

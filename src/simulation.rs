@@ -34,7 +34,7 @@ impl std::fmt::Display for StepError {
 }
 
 /// One-time reports (a warning per instance, MODEL.md 3 and 7).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Reported {
     left_angle_range: bool,
     force_velocity_clamped: Vec<bool>,
@@ -42,7 +42,7 @@ struct Reported {
 }
 
 /// A simulation of the ankle.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Simulation {
     system: AnkleSystem,
     solver: Rosenbrock,
@@ -235,6 +235,25 @@ impl Simulation {
     /// Whether the simulation is in fiber-length-controlled mode.
     pub fn control_mode(&self) -> ControlMode {
         self.system.params.control_mode
+    }
+
+    /// Whether sizes agree with the number of muscles and the state is
+    /// finite: the check a deserialized simulation must pass before use.
+    pub fn is_consistent(&self) -> bool {
+        let n = self.system.params.muscles.len();
+        let dim = 2 + 2 * n;
+        self.system.is_consistent()
+            && self.y.len() == dim
+            && self.y_saved.len() == dim
+            && self.solver.dim() == dim
+            && self.solver.is_consistent()
+            && self.outputs.muscles.len() == n
+            && self.reported.force_velocity_clamped.len() == n
+            && self.reported.fiber_at_min_length.len() == n
+            && self.y.iter().all(|x| x.is_finite())
+            && self.t.is_finite()
+            && self.tolerance.is_finite()
+            && self.tolerance > 0.0
     }
 
     /// The system (for tests and tools that evaluate the right-hand side).

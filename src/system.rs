@@ -31,7 +31,7 @@ pub fn fiber_length_index(i: usize) -> usize {
 }
 
 /// The inputs, held constant over a communication step (MODEL.md 10).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Inputs {
     /// Excitation u of each muscle, in [0, 1].
     pub excitation: Vec<f64>,
@@ -41,14 +41,14 @@ pub struct Inputs {
 
 /// What the right-hand side noticed since the last time it was asked: the
 /// guards that acted per muscle and whether the angle left the fitted range.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Observed {
     pub guards: Vec<Guards>,
     pub left_angle_range: bool,
 }
 
 /// The ankle as a stiff system: parameters, inputs, and Jacobian storage.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AnkleSystem {
     pub params: ModelParams,
     pub inputs: Inputs,
@@ -71,6 +71,20 @@ impl AnkleSystem {
             jacobian: ArrowJacobian::new(n),
             params,
         }
+    }
+
+    /// Whether the per-muscle sizes agree.
+    pub fn is_consistent(&self) -> bool {
+        let n = self.params.muscles.len();
+        self.inputs.excitation.len() == n
+            && self.observed.guards.len() == n
+            && self.jacobian.muscle_count() == n
+            && self
+                .inputs
+                .excitation
+                .iter()
+                .all(|u| (0.0..=1.0).contains(u))
+            && self.inputs.external_moment.is_finite()
     }
 
     /// Number of states.

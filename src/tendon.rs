@@ -11,9 +11,10 @@ const LINEAR_OFFSET: f64 = 0.2375;
 /// Normalized tendon force ft = FT/F0 at strain eps = (lT - lts)/lts:
 /// 0 for eps <= 0, 1480.3·eps² below eps = 0.0127, 37.5·eps - 0.2375 above.
 ///
-/// The branches miss each other at the joint by 1480.3·0.0127² - (37.5·0.0127
-/// - 0.2375) = 7.587e-6 (MODEL.md 6 quotes 8.4e-6; this is what its
-/// coefficients give); the coefficients are Zajac's and are kept as written.
+/// The branches miss each other at the joint by 7.587e-6, that is
+/// 1480.3·0.0127² minus (37.5·0.0127 - 0.2375). MODEL.md 6 quotes 8.4e-6;
+/// the value above is what its coefficients give. The coefficients are
+/// Zajac's and are kept as written.
 pub fn force_strain<S: Scalar>(eps: S) -> S {
     let e = eps.re();
     if e <= 0.0 {

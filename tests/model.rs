@@ -11,8 +11,10 @@ use ankle::system::{activation_index, fiber_length_index, AnkleSystem, OMEGA, TH
 use ankle::variables::{Causality, VARIABLES};
 
 fn system(mode: ControlMode, u: [f64; 4]) -> (AnkleSystem, Vec<f64>) {
-    let mut p = ModelParams::default();
-    p.control_mode = mode;
+    let p = ModelParams {
+        control_mode: mode,
+        ..ModelParams::default()
+    };
     let (y, _) = initial_state(&p, &u);
     let mut s = AnkleSystem::new(p);
     s.inputs.excitation = u.to_vec();
@@ -91,8 +93,10 @@ fn arrow_solve_equals_dense_solve() {
 fn musculotendon_length_identity_holds() {
     // lMT = lT + LM*cos(alpha) to 1e-12 m, in both modes, along a run.
     for mode in [ControlMode::Musculotendon, ControlMode::FiberLength] {
-        let mut p = ModelParams::default();
-        p.control_mode = mode;
+        let p = ModelParams {
+            control_mode: mode,
+            ..ModelParams::default()
+        };
         let mut sim = Simulation::new(p);
         for (i, u) in [0.02, 0.02, 0.02, 1.0].iter().enumerate() {
             sim.set_excitation(i, *u);
@@ -160,8 +164,10 @@ fn equilibrium_takes_the_longest_root() {
 
 #[test]
 fn initialization_from_tendon_force() {
-    let mut p = ModelParams::default();
-    p.fiber_init = FiberInit::TendonForce;
+    let mut p = ModelParams {
+        fiber_init: FiberInit::TendonForce,
+        ..ModelParams::default()
+    };
     for m in p.muscles.iter_mut() {
         m.initial_tendon_force = 0.01;
     }

@@ -37,8 +37,10 @@ fn run(
 }
 
 fn case1(mode: ControlMode) -> ModelParams {
-    let mut p = ModelParams::default();
-    p.control_mode = mode;
+    let mut p = ModelParams {
+        control_mode: mode,
+        ..ModelParams::default()
+    };
     for m in p.muscles.iter_mut().skip(1) {
         m.enabled = false;
     }

@@ -13,6 +13,7 @@
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod snapshot;
 pub mod state;
 
 use crate::access::Value;
@@ -22,6 +23,7 @@ use fmi_sys::fmi2::*;
 use instance::Instance;
 use logger::{Category, Logger};
 use model::{CoSimModel, StepFailure};
+use snapshot::Snapshot;
 use state::State;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -291,8 +293,13 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// # Safety
+///
+/// The arguments are as FMI 2.0 defines them: `functions` is null or points
+/// to a valid `fmi2CallbackFunctions`, the strings are null or
+/// NUL-terminated.
 #[no_mangle]
-pub extern "C" fn fmi2Instantiate(
+pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: fmi2String,
     fmu_type: fmi2Type,
     fmu_guid: fmi2String,
@@ -307,7 +314,7 @@ pub extern "C" fn fmi2Instantiate(
         }
         // SAFETY: non-null and pointing at the importer's callback struct,
         // which is copied here and not kept.
-        let cb = unsafe { *functions };
+        let cb = unsafe { std::ptr::read(functions) };
         let name = c_str(instance_name).unwrap_or("");
         let logger = Logger::new(cb.logger, cb.componentEnvironment, name, logging_on != 0);
         let fail = |msg: &str| {
@@ -591,72 +598,171 @@ pub extern "C" fn fmi2SetString(
     })
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2GetFMUstate(c: fmi2Component, _state: *mut fmi2FMUstate) -> fmi2Status {
-    refuse::<Model>(
-        c,
-        "fmi2GetFMUstate",
-        "FMU state saving is not supported yet (canGetAndSetFMUstate = false)",
-    )
+/// The snapshot behind an `fmi2FMUstate`, if it is one of ours.
+fn snapshot<'a, M>(s: fmi2FMUstate) -> Option<&'a mut Snapshot<M>> {
+    if s.is_null() {
+        return None;
+    }
+    // SAFETY: a non-null fmi2FMUstate given to this FMU must be one it handed
+    // out (FMI 2.0); the tag check refuses stale or foreign ones it can see.
+    let snap = unsafe { &mut *(s as *mut Snapshot<M>) };
+    snap.is_valid().then_some(snap)
+}
+
+/// Stores `snap` at `*out`: into the existing snapshot if `*out` already
+/// holds one (FMI 2.0 lets the importer reuse it), else in a new allocation.
+fn store_snapshot<M>(out: &mut fmi2FMUstate, snap: Snapshot<M>) {
+    match snapshot::<M>(*out) {
+        Some(existing) => *existing = snap,
+        None => *out = Box::into_raw(Box::new(snap)) as fmi2FMUstate,
+    }
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, _state: fmi2FMUstate) -> fmi2Status {
-    refuse::<Model>(
-        c,
-        "fmi2SetFMUstate",
-        "FMU state saving is not supported yet (canGetAndSetFMUstate = false)",
-    )
+pub extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2GetFMUstate", |inst| {
+        let Some(out) = slice_mut(state, 1) else {
+            inst.error("fmi2GetFMUstate", "FMUstate is null");
+            return ERROR;
+        };
+        let snap = Snapshot::new(inst.model.clone(), inst.state, inst.last_successful_time);
+        store_snapshot(&mut out[0], snap);
+        OK
+    })
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2FreeFMUstate(c: fmi2Component, _state: *mut fmi2FMUstate) -> fmi2Status {
-    refuse::<Model>(
-        c,
-        "fmi2FreeFMUstate",
-        "FMU state saving is not supported yet (canGetAndSetFMUstate = false)",
-    )
+pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2SetFMUstate", |inst| {
+        let Some(snap) = snapshot::<Model>(state) else {
+            inst.error(
+                "fmi2SetFMUstate",
+                "FMUstate is null or not a state of this FMU",
+            );
+            return ERROR;
+        };
+        inst.model = snap.model.clone();
+        inst.state = snap.state;
+        inst.last_successful_time = snap.last_successful_time;
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    with_instance::<Model>(c, "fmi2FreeFMUstate", |inst| {
+        let Some(s) = slice_mut(state, 1) else {
+            inst.error("fmi2FreeFMUstate", "FMUstate is null");
+            return ERROR;
+        };
+        if s[0].is_null() {
+            return OK;
+        }
+        let Some(snap) = snapshot::<Model>(s[0]) else {
+            inst.error("fmi2FreeFMUstate", "FMUstate is not a state of this FMU");
+            return ERROR;
+        };
+        snap.invalidate();
+        // SAFETY: allocated by store_snapshot as a Box<Snapshot<Model>>.
+        drop(unsafe { Box::from_raw(s[0] as *mut Snapshot<Model>) });
+        s[0] = std::ptr::null_mut();
+        OK
+    })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
-    _state: fmi2FMUstate,
-    _size: *mut usize,
+    state: fmi2FMUstate,
+    size: *mut usize,
 ) -> fmi2Status {
-    refuse::<Model>(
-        c,
-        "fmi2SerializedFMUstateSize",
-        "FMU state serialization is not supported yet (canSerializeFMUstate = false)",
-    )
+    with_instance::<Model>(c, "fmi2SerializedFMUstateSize", |inst| {
+        let (Some(snap), Some(out)) = (snapshot::<Model>(state), slice_mut(size, 1)) else {
+            inst.error(
+                "fmi2SerializedFMUstateSize",
+                "FMUstate or size is null, or not a state of this FMU",
+            );
+            return ERROR;
+        };
+        match snap.serialize() {
+            Ok(bytes) => {
+                out[0] = bytes.len();
+                OK
+            }
+            Err(msg) => {
+                inst.error("fmi2SerializedFMUstateSize", &msg);
+                ERROR
+            }
+        }
+    })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
-    _state: fmi2FMUstate,
-    _bytes: *mut fmi2Byte,
-    _size: usize,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
 ) -> fmi2Status {
-    refuse::<Model>(
-        c,
-        "fmi2SerializeFMUstate",
-        "FMU state serialization is not supported yet (canSerializeFMUstate = false)",
-    )
+    with_instance::<Model>(c, "fmi2SerializeFMUstate", |inst| {
+        let (Some(snap), Some(out)) = (snapshot::<Model>(state), slice_mut(bytes, size)) else {
+            inst.error(
+                "fmi2SerializeFMUstate",
+                "FMUstate or serializedState is null, or not a state of this FMU",
+            );
+            return ERROR;
+        };
+        match snap.serialize() {
+            Ok(data) if data.len() == size => {
+                for (o, b) in out.iter_mut().zip(&data) {
+                    *o = *b as fmi2Byte;
+                }
+                OK
+            }
+            Ok(data) => {
+                inst.error(
+                    "fmi2SerializeFMUstate",
+                    &format!(
+                        "size = {size}, but the state needs {} bytes (fmi2SerializedFMUstateSize)",
+                        data.len()
+                    ),
+                );
+                ERROR
+            }
+            Err(msg) => {
+                inst.error("fmi2SerializeFMUstate", &msg);
+                ERROR
+            }
+        }
+    })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
-    _bytes: *const fmi2Byte,
-    _size: usize,
-    _state: *mut fmi2FMUstate,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    refuse::<Model>(
-        c,
-        "fmi2DeSerializeFMUstate",
-        "FMU state serialization is not supported yet (canSerializeFMUstate = false)",
-    )
+    with_instance::<Model>(c, "fmi2DeSerializeFMUstate", |inst| {
+        let (Some(data), Some(out)) = (slice(bytes as *const u8, size), slice_mut(state, 1)) else {
+            inst.error(
+                "fmi2DeSerializeFMUstate",
+                "serializedState or FMUstate is null",
+            );
+            return ERROR;
+        };
+        match Snapshot::<Model>::deserialize(data) {
+            Ok(snap) => {
+                store_snapshot(&mut out[0], snap);
+                OK
+            }
+            Err(msg) => {
+                inst.error("fmi2DeSerializeFMUstate", &format!("{msg}; refused"));
+                ERROR
+            }
+        }
+    })
 }
 
 #[no_mangle]
@@ -902,3 +1008,20 @@ const _: fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
 const _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
 const _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
 const _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_in_the_model_is_caught_and_answered_with_fatal() {
+        let logger = Logger::new(None, std::ptr::null_mut(), "panic", false);
+        let c = Box::into_raw(Box::new(Instance::<Model>::new(logger))) as fmi2Component;
+        let status = with_instance::<Model>(c, "fmi2Reset", |_| panic!("deliberate"));
+        assert_eq!(status, FATAL);
+        // Fatal: nothing but fmi2FreeInstance is accepted any more.
+        assert_eq!(fmi2Reset(c), ERROR);
+        assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 0), ERROR);
+        fmi2FreeInstance(c);
+    }
+}

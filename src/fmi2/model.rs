@@ -18,7 +18,7 @@ pub enum StepFailure {
 }
 
 /// A Co-Simulation model behind the generic FMI 2.0 layer.
-pub trait CoSimModel: Sized {
+pub trait CoSimModel: Sized + Clone {
     /// The GUID compiled into the binary (from modelDescription.xml).
     const GUID: &'static str;
 
@@ -52,4 +52,11 @@ pub trait CoSimModel: Sized {
 
     /// Advances from `t` (the current time) by `h`.
     fn do_step(&mut self, t: f64, h: f64, log: Log) -> Result<(), StepFailure>;
+
+    /// The model's complete state as bytes (for fmi2SerializeFMUstate).
+    fn serialize(&self) -> Result<Vec<u8>, String>;
+
+    /// A model from [`CoSimModel::serialize`]'s bytes, checked for
+    /// consistency; refused with a message otherwise.
+    fn deserialize(bytes: &[u8]) -> Result<Self, String>;
 }

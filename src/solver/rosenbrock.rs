@@ -63,7 +63,7 @@ use super::StiffSystem;
 const MAX_STAGES: usize = 8;
 
 /// Which Rosenbrock tableau to use.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Method {
     /// RODAS4 (Hairer & Wanner), order 4(3), 6 stages, L-stable. Shows
     /// order reduction on very stiff components at tight tolerances
@@ -75,7 +75,7 @@ pub enum Method {
 }
 
 /// Coefficients of a stiffly accurate Rosenbrock method in transformed form.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Tableau {
     /// Number of stages.
     stages: usize,
@@ -314,7 +314,7 @@ impl std::error::Error for SolverError {}
 
 /// Solver settings. Public fields; they are checked at each
 /// [`Rosenbrock::integrate`] call.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
     /// Tableau.
     pub method: Method,
@@ -380,7 +380,7 @@ impl Settings {
 }
 
 /// Work counters, cumulative over calls until [`Rosenbrock::reset_stats`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Stats {
     /// Accepted steps.
     pub accepted: u64,
@@ -397,7 +397,7 @@ pub struct Stats {
 }
 
 /// Adaptive Rosenbrock integrator (RODAS4 / Rodas5P) with preallocated workspace.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Rosenbrock {
     settings: Settings,
     tab: Tableau,
@@ -445,6 +445,18 @@ impl Rosenbrock {
     /// Number of states.
     pub fn dim(&self) -> usize {
         self.dim
+    }
+
+    /// Whether the workspace sizes agree with the dimension and the step
+    /// proposal is usable: the check a deserialized integrator must pass.
+    pub fn is_consistent(&self) -> bool {
+        let n = self.dim;
+        [&self.f0, &self.dfdt, &self.u, &self.fu, &self.y_new]
+            .iter()
+            .all(|v| v.len() == n)
+            && self.k.len() == MAX_STAGES * n
+            && self.settings.atol.len() == n
+            && self.h_next.is_none_or(|h| h.is_finite() && h > 0.0)
     }
 
     /// Current settings.
