@@ -89,15 +89,48 @@ pub fn library_path() -> PathBuf {
         // tests run from target/<profile>/deps/
         let exe = std::env::current_exe().unwrap();
         let dir = exe.parent().unwrap().parent().unwrap();
+        // `cargo test` does not rebuild the cdylib: refuse one older than
+        // the sources it is built from.
         let p = dir.join("libankle.so");
+        let lib_time = std::fs::metadata(&p)
+            .and_then(|m| m.modified())
+            .unwrap_or_else(|_| {
+                panic!(
+                    "{} not built: run `cargo build --lib` first, or set ANKLE_FMU",
+                    p.display()
+                )
+            });
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         assert!(
-            p.exists(),
-            "{} not built; run cargo build --lib first",
+            lib_time >= newest_source(root),
+            "{} is older than the sources: run `cargo build --lib` first, or set ANKLE_FMU",
             p.display()
         );
         p
     })
     .clone()
+}
+
+/// The newest modification time of the library's sources.
+fn newest_source(root: &std::path::Path) -> std::time::SystemTime {
+    fn walk(dir: &std::path::Path, newest: &mut std::time::SystemTime) {
+        for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+            let path = e.path();
+            if path.is_dir() {
+                walk(&path, newest);
+            } else if let Ok(t) = e.metadata().and_then(|m| m.modified()) {
+                *newest = (*newest).max(t);
+            }
+        }
+    }
+    let mut newest = std::time::SystemTime::UNIX_EPOCH;
+    walk(&root.join("src"), &mut newest);
+    for f in ["modelDescription.xml", "build.rs", "Cargo.toml"] {
+        if let Ok(t) = std::fs::metadata(root.join(f)).and_then(|m| m.modified()) {
+            newest = newest.max(t);
+        }
+    }
+    newest
 }
 
 /// The library's functions, loaded once per test process.
