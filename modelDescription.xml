@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="ankle"
-  guid="{62d8af27-f0a7-105d-2a36-ae11e09f9c84}"
+  guid="{2328f7e1-0e1c-22a6-6f72-2abf2074e22f}"
   description="Muscle-driven human ankle: four Hill-type muscles (soleus, gastrocnemius medialis and lateralis, tibialis anterior) on a one-degree-of-freedom joint, after the thesis 'Application of Circuit Theory on Modeling of Lower Leg Muscles'"
   version="0.1.0"
   generationTool="ankle-fmu"
@@ -43,6 +43,12 @@
       <Enumeration>
         <Item name="steadyState" value="1" description="Steady state of the excitation at exit of initialization"/>
         <Item name="given" value="2" description="Each muscle's initialActivation"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="MuscleModel">
+      <Enumeration>
+        <Item name="thesis" value="1" description="The thesis's Hill-type muscle as MODEL.md specifies it"/>
+        <Item name="thelen2003" value="2" description="OpenSim 4.6's Thelen2003Muscle with gait2392's properties"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="FiberInitialization">
@@ -107,6 +113,45 @@
     </ScalarVariable>
     <ScalarVariable name="muscles.eccentricSlopeFactor" valueReference="37" description="S: eccentric over concentric slope of force-velocity at v = 0 (Guenther)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="5.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="muscleModel" valueReference="4" description="Muscle formulation: the thesis's (MODEL.md) or OpenSim 4.6's Thelen2003Muscle" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="MuscleModel" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.fmaxTendonStrain" valueReference="70" description="Thelen2003 (muscleModel = thelen2003): FmaxTendonStrain: tendon strain at F0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.033"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.fmaxMuscleStrain" valueReference="71" description="Thelen2003 (muscleModel = thelen2003): FmaxMuscleStrain: passive fiber strain at F0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.6"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.kShapeActive" valueReference="72" description="Thelen2003 (muscleModel = thelen2003): KshapeActive: width of the Gaussian active force-length curve" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.kShapePassive" valueReference="73" description="Thelen2003 (muscleModel = thelen2003): KshapePassive: exponential shape factor of the passive force-length curve" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="4.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.af" valueReference="74" description="Thelen2003 (muscleModel = thelen2003): Af: force-velocity shape factor" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.flen" valueReference="75" description="Thelen2003 (muscleModel = thelen2003): Flen: maximum normalized lengthening force" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="1.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.fvLinearExtrapThreshold" valueReference="76" description="Thelen2003 (muscleModel = thelen2003): fv_linear_extrap_threshold: force-velocity continued linearly beyond this fraction" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.95"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.activationTimeConstant" valueReference="77" description="Thelen2003 (muscleModel = thelen2003): activation_time_constant" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.deactivationTimeConstant" valueReference="78" description="Thelen2003 (muscleModel = thelen2003): deactivation_time_constant" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.04"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.minimumActivation" valueReference="79" description="Thelen2003 (muscleModel = thelen2003): minimum_activation: activation and excitation are clamped to [minimum_activation, 1]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.maxContractionVelocity" valueReference="80" description="Thelen2003 (muscleModel = thelen2003): max_contraction_velocity in optimal fiber lengths per second" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="thelen2003.maximumPennationAngle" valueReference="81" description="Thelen2003 (muscleModel = thelen2003): maximum_pennation_angle; fixes the minimum fiber length" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="1.4706289056333368"/>
     </ScalarVariable>
     <ScalarVariable name="ankle.externalMoment" valueReference="50" description="External moment on the foot, dorsiflexion positive" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
@@ -435,119 +480,119 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="18"/>
-      <Unknown index="19"/>
-      <Unknown index="20"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
-      <Unknown index="67"/>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
-      <Unknown index="86"/>
-      <Unknown index="87"/>
-      <Unknown index="88"/>
-      <Unknown index="89"/>
-      <Unknown index="90"/>
-      <Unknown index="91"/>
-      <Unknown index="92"/>
-      <Unknown index="93"/>
-      <Unknown index="94"/>
-      <Unknown index="95"/>
-      <Unknown index="96"/>
-      <Unknown index="97"/>
-      <Unknown index="98"/>
-      <Unknown index="112"/>
-      <Unknown index="113"/>
-      <Unknown index="114"/>
-      <Unknown index="115"/>
-      <Unknown index="116"/>
-      <Unknown index="117"/>
-      <Unknown index="118"/>
-      <Unknown index="119"/>
-      <Unknown index="120"/>
-      <Unknown index="121"/>
-      <Unknown index="122"/>
-      <Unknown index="123"/>
-      <Unknown index="124"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
+      <Unknown index="107"/>
+      <Unknown index="108"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+      <Unknown index="137"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="12"/>
-      <Unknown index="18"/>
-      <Unknown index="19"/>
-      <Unknown index="20"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
-      <Unknown index="67"/>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
-      <Unknown index="86"/>
-      <Unknown index="87"/>
-      <Unknown index="88"/>
-      <Unknown index="89"/>
-      <Unknown index="90"/>
-      <Unknown index="91"/>
-      <Unknown index="92"/>
-      <Unknown index="93"/>
-      <Unknown index="94"/>
-      <Unknown index="95"/>
-      <Unknown index="96"/>
-      <Unknown index="97"/>
-      <Unknown index="98"/>
-      <Unknown index="112"/>
-      <Unknown index="113"/>
-      <Unknown index="114"/>
-      <Unknown index="115"/>
-      <Unknown index="116"/>
-      <Unknown index="117"/>
-      <Unknown index="118"/>
-      <Unknown index="119"/>
-      <Unknown index="120"/>
-      <Unknown index="121"/>
-      <Unknown index="122"/>
-      <Unknown index="123"/>
-      <Unknown index="124"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
+      <Unknown index="107"/>
+      <Unknown index="108"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+      <Unknown index="137"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -6,7 +6,7 @@
 //! Checks of causality, variability and FMI state are the FMI layer's; this
 //! module checks values.
 
-use crate::params::{ActivationInit, ControlMode, FiberInit};
+use crate::params::{ActivationInit, ControlMode, FiberInit, MuscleModel};
 use crate::simulation::Simulation;
 use crate::variables::{GlobalVar, MuscleVar, Var};
 
@@ -70,6 +70,29 @@ impl Simulation {
         match var {
             Var::Global(g) => match g {
                 GlobalVar::ControlMode => Integer(p.control_mode as i32),
+                GlobalVar::MuscleModel => Integer(p.muscle_model as i32),
+                GlobalVar::Thelen2003FmaxTendonStrain => Real(p.thelen.fmax_tendon_strain),
+                GlobalVar::Thelen2003FmaxMuscleStrain => Real(p.thelen.fmax_muscle_strain),
+                GlobalVar::Thelen2003KShapeActive => Real(p.thelen.kshape_active),
+                GlobalVar::Thelen2003KShapePassive => Real(p.thelen.kshape_passive),
+                GlobalVar::Thelen2003Af => Real(p.thelen.af),
+                GlobalVar::Thelen2003Flen => Real(p.thelen.flen),
+                GlobalVar::Thelen2003FvLinearExtrapThreshold => {
+                    Real(p.thelen.fv_linear_extrap_threshold)
+                }
+                GlobalVar::Thelen2003ActivationTimeConstant => {
+                    Real(p.thelen.activation_time_constant)
+                }
+                GlobalVar::Thelen2003DeactivationTimeConstant => {
+                    Real(p.thelen.deactivation_time_constant)
+                }
+                GlobalVar::Thelen2003MinimumActivation => Real(p.thelen.minimum_activation),
+                GlobalVar::Thelen2003MaxContractionVelocity => {
+                    Real(p.thelen.max_contraction_velocity)
+                }
+                GlobalVar::Thelen2003MaximumPennationAngle => {
+                    Real(p.thelen.maximum_pennation_angle)
+                }
                 GlobalVar::ActivationInitialization => Integer(p.activation_init as i32),
                 GlobalVar::FiberInitialization => Integer(p.fiber_init as i32),
                 GlobalVar::AnkleInitialAngle => Real(p.initial_angle),
@@ -137,6 +160,34 @@ impl Simulation {
                         p.control_mode = ControlMode::try_from(integer(v)?).map_err(|_| {
                             SetError::NotAnItem("1 (musculotendon) or 2 (fiberLength)")
                         })?
+                    }
+                    GlobalVar::MuscleModel => {
+                        p.muscle_model = MuscleModel::try_from(integer(v)?)
+                            .map_err(|_| SetError::NotAnItem("1 (thesis) or 2 (thelen2003)"))?
+                    }
+                    GlobalVar::Thelen2003FmaxTendonStrain => p.thelen.fmax_tendon_strain = real(v)?,
+                    GlobalVar::Thelen2003FmaxMuscleStrain => p.thelen.fmax_muscle_strain = real(v)?,
+                    GlobalVar::Thelen2003KShapeActive => p.thelen.kshape_active = real(v)?,
+                    GlobalVar::Thelen2003KShapePassive => p.thelen.kshape_passive = real(v)?,
+                    GlobalVar::Thelen2003Af => p.thelen.af = real(v)?,
+                    GlobalVar::Thelen2003Flen => p.thelen.flen = real(v)?,
+                    GlobalVar::Thelen2003FvLinearExtrapThreshold => {
+                        p.thelen.fv_linear_extrap_threshold = real(v)?
+                    }
+                    GlobalVar::Thelen2003ActivationTimeConstant => {
+                        p.thelen.activation_time_constant = real(v)?
+                    }
+                    GlobalVar::Thelen2003DeactivationTimeConstant => {
+                        p.thelen.deactivation_time_constant = real(v)?
+                    }
+                    GlobalVar::Thelen2003MinimumActivation => {
+                        p.thelen.minimum_activation = real(v)?
+                    }
+                    GlobalVar::Thelen2003MaxContractionVelocity => {
+                        p.thelen.max_contraction_velocity = real(v)?
+                    }
+                    GlobalVar::Thelen2003MaximumPennationAngle => {
+                        p.thelen.maximum_pennation_angle = real(v)?
                     }
                     GlobalVar::ActivationInitialization => {
                         p.activation_init = ActivationInit::try_from(integer(v)?)

@@ -3,10 +3,13 @@
 use crate::activation::steady_state_activation;
 use crate::fiber::{active_force_length, passive_force_length};
 use crate::muscle::{force_velocity_at_rest, FiberGeometry};
-use crate::params::{ActivationInit, ControlMode, FiberInit, ModelParams, MuscleParams};
+use crate::params::{
+    ActivationInit, ControlMode, FiberInit, ModelParams, MuscleModel, MuscleParams,
+};
 use crate::pennation::{cos_pennation, MAX_PENNATION};
 use crate::system::{activation_index, fiber_length_index, OMEGA, THETA};
 use crate::tendon::{force_strain, strain_at_force};
+use crate::thelen2003::{self, EquilibriumStatus};
 
 /// Number of samples the equilibrium search scans between the slack-tendon
 /// fiber length and LMmin before bisecting; fine enough to separate the roots
@@ -23,6 +26,9 @@ pub enum FiberStart {
     AtMinimum,
     /// From the given tendon force.
     FromTendonForce,
+    /// The Thelen2003 equilibrium iteration did not converge (OpenSim throws
+    /// `MuscleCannotEquilibrate` here).
+    NoEquilibrium,
 }
 
 /// The static-equilibrium residual at fiber length `lm` (MODEL.md 10):
@@ -103,12 +109,30 @@ pub fn initial_state(p: &ModelParams, excitation: &[f64]) -> (Vec<f64>, Vec<Fibe
     y[THETA] = p.initial_angle;
     y[OMEGA] = p.initial_angular_velocity;
     for (i, m) in p.muscles.iter().enumerate() {
-        let a = match p.activation_init {
-            ActivationInit::SteadyState => steady_state_activation(excitation[i], p.constants.beta),
-            ActivationInit::Given => m.initial_activation,
+        let a = match (p.activation_init, p.muscle_model) {
+            (ActivationInit::Given, _) => m.initial_activation,
+            (ActivationInit::SteadyState, MuscleModel::Thesis) => {
+                steady_state_activation(excitation[i], p.constants.beta)
+            }
+            (ActivationInit::SteadyState, MuscleModel::Thelen2003) => {
+                thelen2003::steady_state_activation(excitation[i], &p.thelen)
+            }
         };
         let lmt = m.path.length::<f64>(p.initial_angle, &p.angle_range);
         let (lm, start) = match (p.control_mode, p.fiber_init) {
+            // OpenSim's own equilibrium (Model::equilibrateMuscles).
+            _ if p.muscle_model == MuscleModel::Thelen2003
+                && p.fiber_init == FiberInit::Equilibrium =>
+            {
+                let e = thelen2003::equilibrium(m, &p.thelen, lmt, a);
+                match e.status {
+                    EquilibriumStatus::Converged => (e.fiber_length, FiberStart::Equilibrium),
+                    EquilibriumStatus::FiberAtLowerBound => (e.fiber_length, FiberStart::AtMinimum),
+                    EquilibriumStatus::Failed => {
+                        (lmt - m.tendon_slack_length, FiberStart::NoEquilibrium)
+                    }
+                }
+            }
             (ControlMode::FiberLength, _) => {
                 let geo = FiberGeometry::of(m);
                 let along = lmt - m.tendon_slack_length;

@@ -1,7 +1,5 @@
 //! The values the FMU reports, computed from a state (MODEL.md 7 and 8).
 
-use crate::muscle::FiberGeometry;
-use crate::pennation::pennation_angle;
 use crate::system::{activation_index, AnkleSystem, OMEGA, THETA};
 
 /// Everything reported about one muscle. Units as in modelDescription.xml.
@@ -84,7 +82,6 @@ impl Outputs {
             .enumerate()
         {
             let s = sys.muscle_state(i, y);
-            let geo = FiberGeometry::of(m);
             let mut o = MuscleOutputs {
                 activation: y[activation_index(i)],
                 tendon_force: s.tendon_force,
@@ -96,7 +93,7 @@ impl Outputs {
                 fiber_velocity: s.fiber_velocity,
                 tendon_length: s.tendon_length,
                 mtu_length: s.mtu_length,
-                pennation_angle: pennation_angle(s.fiber_length, geo.thickness),
+                pennation_angle: s.cos_pennation.clamp(-1.0, 1.0).acos(),
                 moment_arm: s.moment_arm,
                 moment: s.moment,
             };

@@ -4,6 +4,7 @@
 
 use crate::fiber::GuntherParams;
 use crate::geometry::{AngleRange, PathPolynomial};
+use crate::thelen2003::ThelenParams;
 
 /// How the fiber and tendon share the musculotendon length (MODEL.md 7, 8).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -12,6 +13,15 @@ pub enum ControlMode {
     Musculotendon = 1,
     /// Rigid tendon; the fiber follows the joint (MODEL.md 8).
     FiberLength = 2,
+}
+
+/// Which muscle formulation the muscles follow.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum MuscleModel {
+    /// The thesis's Hill-type muscle as MODEL.md specifies it.
+    Thesis = 1,
+    /// OpenSim 4.6's Thelen2003Muscle ([`crate::thelen2003`]).
+    Thelen2003 = 2,
 }
 
 /// Where the initial activation comes from (MODEL.md 10).
@@ -43,6 +53,7 @@ macro_rules! enum_from_i32 {
     };
 }
 enum_from_i32!(ControlMode, Musculotendon = 1, FiberLength = 2);
+enum_from_i32!(MuscleModel, Thesis = 1, Thelen2003 = 2);
 enum_from_i32!(ActivationInit, SteadyState = 1, Given = 2);
 enum_from_i32!(FiberInit, Equilibrium = 1, TendonForce = 2);
 
@@ -123,6 +134,9 @@ impl Default for MuscleConstants {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ModelParams {
     pub control_mode: ControlMode,
+    pub muscle_model: MuscleModel,
+    /// The Thelen2003 properties (used when `muscle_model` is Thelen2003).
+    pub thelen: ThelenParams,
     pub activation_init: ActivationInit,
     pub fiber_init: FiberInit,
     pub muscles: Vec<MuscleParams>,
@@ -230,6 +244,8 @@ impl Default for ModelParams {
     fn default() -> Self {
         ModelParams {
             control_mode: ControlMode::Musculotendon,
+            muscle_model: MuscleModel::Thesis,
+            thelen: ThelenParams::default(),
             activation_init: ActivationInit::SteadyState,
             fiber_init: FiberInit::Equilibrium,
             muscles: gait2392_ankle_muscles(),
@@ -285,6 +301,22 @@ impl ModelParams {
         };
         let k = &self.constants;
         positive("foot.inertia", self.foot_inertia)?;
+        if self.muscle_model == MuscleModel::Thelen2003 {
+            if self.control_mode == ControlMode::FiberLength {
+                return err(
+                    "controlMode".into(),
+                    self.control_mode as i32 as f64,
+                    "fiberLength (rigid tendon) is defined for muscleModel = thesis only; use musculotendon with thelen2003",
+                );
+            }
+            if let Err(e) = self.thelen.validate() {
+                return err(
+                    format!("thelen2003 property {}", e.name),
+                    e.value,
+                    e.requirement,
+                );
+            }
+        }
         positive("muscles.forceLengthWidth", k.width)?;
         positive("muscles.activationTimeConstant", k.t_act)?;
         positive("muscles.activationDeactivationRatio", k.beta)?;

@@ -33,6 +33,27 @@ impl std::fmt::Display for StepError {
     }
 }
 
+/// Why a simulation could not be initialized.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InitError {
+    /// A parameter makes the model meaningless.
+    Param(ParamError),
+    /// No initial fiber length satisfies the muscle's equilibrium.
+    NoEquilibrium { muscle: String },
+}
+
+impl std::fmt::Display for InitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            InitError::Param(e) => e.fmt(f),
+            InitError::NoEquilibrium { muscle } => write!(
+                f,
+                "{muscle}: the fiber-tendon equilibrium iteration did not converge at the initial angle"
+            ),
+        }
+    }
+}
+
 /// One-time reports (a warning per instance, MODEL.md 3 and 7).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Reported {
@@ -152,9 +173,14 @@ impl Simulation {
     /// Validates the parameters, computes the initial state from the current
     /// inputs (MODEL.md 10) and the initial outputs, and sets the time.
     /// Returns the way each muscle's fiber started.
-    pub fn initialize(&mut self, start_time: f64) -> Result<Vec<FiberStart>, ParamError> {
-        self.system.params.validate()?;
+    pub fn initialize(&mut self, start_time: f64) -> Result<Vec<FiberStart>, InitError> {
+        self.system.params.validate().map_err(InitError::Param)?;
         let (y, starts) = initial_state(&self.system.params, &self.system.inputs.excitation);
+        if let Some(i) = starts.iter().position(|s| *s == FiberStart::NoEquilibrium) {
+            return Err(InitError::NoEquilibrium {
+                muscle: self.system.params.muscles[i].key.clone(),
+            });
+        }
         let dim = y.len();
         let mut settings = Settings::new(dim, self.tolerance, self.tolerance);
         settings.atol = self.absolute_tolerances();
@@ -215,7 +241,10 @@ impl Simulation {
         }
         for (i, m) in self.system.params.muscles.iter().enumerate() {
             let g = obs.guards[i];
-            if g.force_velocity_clamped && !self.reported.force_velocity_clamped[i] {
+            // Thelen2003's force-velocity extrapolation is part of its normal
+            // behaviour (OpenSim's), not a guard worth a warning.
+            let thesis = self.system.params.muscle_model == crate::params::MuscleModel::Thesis;
+            if thesis && g.force_velocity_clamped && !self.reported.force_velocity_clamped[i] {
                 self.reported.force_velocity_clamped[i] = true;
                 report(format!(
                     "{}: the force-velocity argument was clamped to [0.01, 1.79] or a*fl fell below 1e-6 (the thesis's guard, MODEL.md 7) near t = {} s",
@@ -225,7 +254,7 @@ impl Simulation {
             if g.fiber_at_min_length && !self.reported.fiber_at_min_length[i] {
                 self.reported.fiber_at_min_length[i] = true;
                 report(format!(
-                    "{}: the fiber reached its minimum length (pennation 89 deg) and rests there (MODEL.md 6) near t = {} s",
+                    "{}: the fiber reached its minimum length (the largest pennation angle) and rests there while it would shorten (MODEL.md 6) near t = {} s",
                     m.key, self.t
                 ));
             }

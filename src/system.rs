@@ -10,9 +10,11 @@ use crate::activation::activation_rate;
 use crate::arrow::{muscle_offset, ArrowJacobian};
 use crate::joint::angular_acceleration;
 use crate::muscle::{fiber_length_controlled, musculotendon, Guards, MuscleState};
-use crate::params::{ControlMode, ModelParams};
+use crate::params::{ControlMode, ModelParams, MuscleModel};
+use crate::scalar::Scalar;
 use crate::scalar::{direction, gradient, seed, MuscleDual};
 use crate::solver::StiffSystem;
+use crate::thelen2003;
 use nalgebra::Matrix2;
 
 /// Index of theta in the state vector.
@@ -92,32 +94,54 @@ impl AnkleSystem {
         2 + 2 * self.params.muscles.len()
     }
 
-    /// Muscle `i`'s state at `y` (also for a disabled muscle, whose forces
-    /// the caller ignores).
-    pub fn muscle_state(&self, i: usize, y: &[f64]) -> MuscleState<f64> {
+    /// Muscle `i` at activation `a`, fiber length `lm` (unused in
+    /// fiber-length mode), angle `theta` and velocity `omega`, in the chosen
+    /// muscle formulation and control mode. Generic so that dual numbers give
+    /// the Jacobian from the same code.
+    fn muscle<S: Scalar>(&self, i: usize, a: S, lm: S, theta: S, omega: S) -> MuscleState<S> {
         let p = &self.params;
         let m = &p.muscles[i];
-        let a = y[activation_index(i)];
-        match p.control_mode {
-            ControlMode::Musculotendon => musculotendon(
-                m,
-                &p.constants,
-                &p.angle_range,
-                a,
-                y[fiber_length_index(i)],
-                y[THETA],
-            ),
-            ControlMode::FiberLength => {
-                fiber_length_controlled(m, &p.constants, &p.angle_range, a, y[THETA], y[OMEGA])
+        match (p.muscle_model, p.control_mode) {
+            (MuscleModel::Thesis, ControlMode::Musculotendon) => {
+                musculotendon(m, &p.constants, &p.angle_range, a, lm, theta)
+            }
+            (MuscleModel::Thesis, ControlMode::FiberLength) => {
+                fiber_length_controlled(m, &p.constants, &p.angle_range, a, theta, omega)
+            }
+            // Thelen2003 has no rigid-tendon form; validation refuses that
+            // combination before a simulation starts.
+            (MuscleModel::Thelen2003, _) => {
+                thelen2003::musculotendon(m, &p.thelen, &p.angle_range, a, lm, theta)
             }
         }
     }
 
-    /// d(a)/d(a) for muscle `i` under the current excitation.
-    fn activation_decay(&self, i: usize) -> f64 {
-        let k = &self.params.constants;
+    /// da/dt of muscle `i` in the chosen formulation.
+    fn activation_rate<S: Scalar>(&self, i: usize, a: S) -> S {
+        let p = &self.params;
         let u = self.inputs.excitation[i];
-        -(k.beta + (1.0 - k.beta) * u) / k.t_act
+        match p.muscle_model {
+            MuscleModel::Thesis => activation_rate(u, a, p.constants.t_act, p.constants.beta),
+            MuscleModel::Thelen2003 => thelen2003::activation_rate(u, a, &p.thelen),
+        }
+    }
+
+    /// Whether the fiber length is a state (musculotendon mode) or follows
+    /// the joint (fiber-length mode).
+    fn fiber_length_is_state(&self) -> bool {
+        self.params.control_mode == ControlMode::Musculotendon
+    }
+
+    /// Muscle `i`'s state at `y` (also for a disabled muscle, whose forces
+    /// the caller ignores).
+    pub fn muscle_state(&self, i: usize, y: &[f64]) -> MuscleState<f64> {
+        self.muscle(
+            i,
+            y[activation_index(i)],
+            y[fiber_length_index(i)],
+            y[THETA],
+            y[OMEGA],
+        )
     }
 }
 
@@ -127,7 +151,6 @@ impl StiffSystem for AnkleSystem {
     }
 
     fn rhs(&mut self, _t: f64, y: &[f64], dydt: &mut [f64]) {
-        let k = self.params.constants;
         let mut moment = 0.0;
         for i in 0..self.params.muscles.len() {
             let (ia, il) = (activation_index(i), fiber_length_index(i));
@@ -141,10 +164,11 @@ impl StiffSystem for AnkleSystem {
             let g = &mut self.observed.guards[i];
             g.force_velocity_clamped |= s.guards.force_velocity_clamped;
             g.fiber_at_min_length |= s.guards.fiber_at_min_length;
-            dydt[ia] = activation_rate(self.inputs.excitation[i], y[ia], k.t_act, k.beta);
-            dydt[il] = match self.params.control_mode {
-                ControlMode::Musculotendon => s.fiber_velocity,
-                ControlMode::FiberLength => 0.0,
+            dydt[ia] = self.activation_rate(i, y[ia]);
+            dydt[il] = if self.fiber_length_is_state() {
+                s.fiber_velocity
+            } else {
+                0.0
             };
             moment += s.moment;
         }
@@ -162,41 +186,30 @@ impl StiffSystem for AnkleSystem {
     fn jacobian(&mut self, _t: f64, y: &[f64], dfdt: &mut [f64]) {
         // The inputs are constant within a step: the system is autonomous.
         dfdt.fill(0.0);
-        let p = &self.params;
-        let inertia = p.foot_inertia;
+        let inertia = self.params.foot_inertia;
         let mut dm_dtheta = 0.0;
         let mut dm_domega = 0.0;
-        for i in 0..p.muscles.len() {
-            let m = &p.muscles[i];
-            if !m.enabled {
+        for i in 0..self.params.muscles.len() {
+            if !self.params.muscles[i].enabled {
                 self.jacobian
                     .set_muscle(i, Matrix2::zeros(), Matrix2::zeros(), Matrix2::zeros());
                 continue;
             }
-            let a = seed(y[activation_index(i)], direction::ACTIVATION);
-            let theta = seed(y[THETA], direction::ANGLE);
-            let (rate_lm, moment): (MuscleDual, MuscleDual) = match p.control_mode {
-                ControlMode::Musculotendon => {
-                    let lm = seed(y[fiber_length_index(i)], direction::FIBER_LENGTH);
-                    let s = musculotendon(m, &p.constants, &p.angle_range, a, lm, theta);
-                    (s.fiber_velocity, s.moment)
-                }
-                ControlMode::FiberLength => {
-                    let omega = seed(y[OMEGA], direction::ANGULAR_VELOCITY);
-                    let s =
-                        fiber_length_controlled(m, &p.constants, &p.angle_range, a, theta, omega);
-                    (MuscleDual::from(0.0), s.moment)
-                }
-            };
-            let dl = gradient(&rate_lm);
-            let dm = gradient(&moment);
             use direction::*;
-            let jmm = Matrix2::new(
-                self.activation_decay(i),
-                0.0,
-                dl[ACTIVATION],
-                dl[FIBER_LENGTH],
-            );
+            let a = seed(y[activation_index(i)], ACTIVATION);
+            let lm = seed(y[fiber_length_index(i)], FIBER_LENGTH);
+            let theta = seed(y[THETA], ANGLE);
+            let omega = seed(y[OMEGA], ANGULAR_VELOCITY);
+            let s = self.muscle(i, a, lm, theta, omega);
+            let rate_lm = if self.fiber_length_is_state() {
+                s.fiber_velocity
+            } else {
+                MuscleDual::from(0.0)
+            };
+            let da = gradient(&self.activation_rate(i, a));
+            let dl = gradient(&rate_lm);
+            let dm = gradient(&s.moment);
+            let jmm = Matrix2::new(da[ACTIVATION], 0.0, dl[ACTIVATION], dl[FIBER_LENGTH]);
             let jmj = Matrix2::new(0.0, 0.0, dl[ANGLE], dl[ANGULAR_VELOCITY]);
             let jjm = Matrix2::new(
                 0.0,

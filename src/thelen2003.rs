@@ -37,7 +37,7 @@ use crate::scalar::{c, max_re, Scalar};
 /// ankle muscles (issue 4), which differ from OpenSim's constructor defaults
 /// (FmaxTendonStrain 0.04, KshapeActive 0.45, KshapePassive 5, Af 0.25,
 /// Flen 1.4, time constants 0.015/0.05 s).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ThelenParams {
     /// Tendon strain at F0 (`FmaxTendonStrain`).
     pub fmax_tendon_strain: f64,

@@ -98,3 +98,24 @@ fn case1_plantarflexes_both_modes() {
         );
     }
 }
+
+#[test]
+fn thelen2003_model_runs_both_cases() {
+    use ankle::params::MuscleModel;
+    let mut p2 = ModelParams {
+        muscle_model: MuscleModel::Thelen2003,
+        ..ModelParams::default()
+    };
+    let rows = run(p2.clone(), 1e-3, 1e-8, case2_u);
+    let last = &rows.last().unwrap().1;
+    println!("thelen case 2 angle {} deg", last.joint.angle.to_degrees());
+    assert!(last.joint.angle > 0.0);
+    p2.muscles
+        .iter_mut()
+        .skip(1)
+        .for_each(|m| m.enabled = false);
+    let rows = run(p2, 1e-3, 1e-8, case1_u);
+    let last = &rows.last().unwrap().1;
+    println!("thelen case 1 angle {} deg", last.joint.angle.to_degrees());
+    assert!(last.joint.angle < 0.0);
+}

@@ -2,8 +2,9 @@
 
     .venv/bin/python tests/validation/plot_validation.py
 
-runs `cargo test --test thelen2003` with THELEN_VALIDATION_OUT set (so the
-tables are the test's own output), then draws, for cases 1 and 2,
+runs `cargo test --test thelen2003` with THELEN_VALIDATION_OUT set and
+`pytest tests/validation/test_fmu_vs_opensim.py` (so the tables are the
+tests' own output), then draws, for cases 1 and 2,
 ankle angle, tendon forces and fiber lengths of
 
 - the Rust thelen2003 model against OpenSim 4.6 (docs/img/validation_thelen2003_case*.png)
@@ -98,6 +99,10 @@ def main():
             plot(case, ref, thesis, "thesis", os.path.join(img, f"validation_thesis_case{case}.png"))
         tables = {name: open(os.path.join(out, f"{name}.md")).read()
                   for name in ("differences", "decomposition")}
+    # The packed FMU through fmpy (the test writes its own table).
+    subprocess.run([sys.executable, "-m", "pytest", "-q", os.path.join(HERE, "test_fmu_vs_opensim.py")],
+                   cwd=ROOT, check=True)
+    tables["fmu"] = open(os.path.join(ROOT, "out", "validation", "fmu_vs_opensim.md")).read()
     doc = os.path.join(ROOT, "docs", "validation.md")
     text = open(doc).read()
     for name, body in tables.items():
