@@ -317,6 +317,20 @@ fn main() {
     }
     writeln!(out, "];").unwrap();
 
+    // Dense index from value reference to table row (+1; 0 = no variable):
+    // value references are small, so lookup is one array access.
+    let max_vr = sorted.last().map(|v| v.vr).unwrap_or(0) as usize;
+    if max_vr > 65_535 {
+        fail(format!(
+            "value references above 65535 are not supported (found {max_vr})"
+        ));
+    }
+    let mut index = vec![0u16; max_vr + 1];
+    for (i, v) in sorted.iter().enumerate() {
+        index[v.vr as usize] = (i + 1) as u16;
+    }
+    writeln!(out, "/// Row+1 of each value reference in [`VARIABLES`] (0: none).\npub static VR_INDEX: [u16; {}] = {:?};", index.len(), index).unwrap();
+
     // Enumeration items, so Rust enums can be checked against the XML.
     writeln!(out, "/// Enumeration items declared in TypeDefinitions: (type, item, value).\npub static ENUM_ITEMS: &[(&str, &str, i32)] = &[").unwrap();
     for (t, items) in &enum_items {

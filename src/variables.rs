@@ -77,10 +77,10 @@ include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 
 /// The variable with value reference `vr`.
 pub fn lookup(vr: u32) -> Option<&'static VarInfo> {
-    VARIABLES
-        .binary_search_by_key(&vr, |v| v.vr)
-        .ok()
-        .map(|i| &VARIABLES[i])
+    match VR_INDEX.get(vr as usize) {
+        Some(&i) if i > 0 => Some(&VARIABLES[i as usize - 1]),
+        _ => None,
+    }
 }
 
 /// The variable named `name`.

@@ -841,13 +841,15 @@ pub extern "C" fn fmi2DoStep(
             );
             return ERROR;
         }
-        let logger = inst.logger.clone();
         let mut warned = false;
+        // Borrow the logger and the model separately: no clone, no allocation.
+        let (logger, model) = (&inst.logger, &mut inst.model);
         let mut log = |cat: Category, msg: String| {
             warned |= cat == Category::Warning;
             logger.log(cat, &format!("fmi2DoStep: {msg}"));
         };
-        match inst.model.do_step(t, h, &mut log) {
+        let result = model.do_step(t, h, &mut log);
+        match result {
             Ok(()) => {
                 inst.last_successful_time = inst.model.time();
                 if warned {

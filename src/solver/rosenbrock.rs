@@ -240,11 +240,20 @@ impl Tableau {
         }
     }
 
-    const fn for_method(m: Method) -> Self {
+    /// The method's tableau, built at compile time.
+    fn for_method(m: Method) -> &'static Self {
+        const RODAS4: Tableau = Tableau::rodas4();
+        const RODAS5P: Tableau = Tableau::rodas5p();
         match m {
-            Method::Rodas4 => Self::rodas4(),
-            Method::Rodas5P => Self::rodas5p(),
+            Method::Rodas4 => &RODAS4,
+            Method::Rodas5P => &RODAS5P,
         }
+    }
+}
+
+impl Default for Tableau {
+    fn default() -> Self {
+        *Tableau::for_method(Method::Rodas4)
     }
 }
 
@@ -400,7 +409,12 @@ pub struct Stats {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Rosenbrock {
     settings: Settings,
+    /// The tableau of `tab_method`: constant data, so it is not part of the
+    /// serialized state; rebuilt from `settings.method` when they differ.
+    #[serde(skip)]
     tab: Tableau,
+    #[serde(skip)]
+    tab_method: Option<Method>,
     dim: usize,
     /// Step size proposed for the next step (un-shortened); `None` before the
     /// first step or after [`Rosenbrock::reset`].
@@ -426,8 +440,9 @@ enum Attempt {
 impl Rosenbrock {
     /// Integrator for `dim` states. Allocates all workspace.
     pub fn new(dim: usize, settings: Settings) -> Self {
-        let tab = Tableau::for_method(settings.method);
+        let tab = *Tableau::for_method(settings.method);
         Self {
+            tab_method: Some(settings.method),
             settings,
             tab,
             dim,
@@ -535,7 +550,10 @@ impl Rosenbrock {
         if !y.iter().all(|v| v.is_finite()) {
             return Err(SolverError::InvalidInput("initial state not finite"));
         }
-        self.tab = Tableau::for_method(self.settings.method);
+        if self.tab_method != Some(self.settings.method) {
+            self.tab = *Tableau::for_method(self.settings.method);
+            self.tab_method = Some(self.settings.method);
+        }
         if t_end == t {
             return Ok(());
         }
@@ -670,9 +688,22 @@ impl Rosenbrock {
         y: &[f64],
     ) -> Attempt {
         let n = self.dim;
-        let tab = self.tab;
+        // Borrow the fields apart: the tableau is read in place, not copied.
+        let Rosenbrock {
+            settings,
+            tab,
+            stats,
+            f0,
+            dfdt,
+            k,
+            u,
+            fu,
+            y_new,
+            ..
+        } = self;
         let gh = tab.gamma * h;
-        self.stats.factorizations += 1;
+        let inv_h = 1.0 / h;
+        stats.factorizations += 1;
         if !sys.factor(gh) {
             return Attempt::Failed;
         }
@@ -680,19 +711,19 @@ impl Rosenbrock {
         for i in 0..s {
             // Stage argument u_i and f(t + alpha_i h, u_i).
             if i == 0 {
-                self.fu.copy_from_slice(&self.f0);
+                fu.copy_from_slice(f0);
             } else {
-                self.u.copy_from_slice(y);
+                u.copy_from_slice(y);
                 for j in 0..i {
                     let a = tab.a[i][j];
                     if a != 0.0 {
-                        let kj = &self.k[j * n..(j + 1) * n];
-                        for (u, k) in self.u.iter_mut().zip(kj) {
+                        let kj = &k[j * n..(j + 1) * n];
+                        for (u, k) in u.iter_mut().zip(kj) {
                             *u += a * k;
                         }
                     }
                 }
-                if !all_finite(&self.u) {
+                if !all_finite(u) {
                     return Attempt::Failed;
                 }
                 let ti = if tab.alpha[i] == 1.0 {
@@ -700,41 +731,48 @@ impl Rosenbrock {
                 } else {
                     t + tab.alpha[i] * h
                 };
-                sys.rhs(ti, &self.u, &mut self.fu);
-                self.stats.rhs_evals += 1;
-                if !all_finite(&self.fu) {
+                sys.rhs(ti, u, fu);
+                stats.rhs_evals += 1;
+                if !all_finite(fu) {
                     return Attempt::Failed;
                 }
             }
             // rhs_i = f + sum_j (C_ij/h) k_j + h d_i f_t, times gamma h.
-            let (done, rest) = self.k.split_at_mut(i * n);
+            let (done, rest) = k.split_at_mut(i * n);
             let ki = &mut rest[..n];
             let hd = h * tab.d[i];
-            for m in 0..n {
-                let mut r = self.fu[m] + hd * self.dfdt[m];
-                for j in 0..i {
-                    r += (tab.c[i][j] / h) * done[j * n + m];
+            for ((kim, fum), dm) in ki.iter_mut().zip(fu.iter()).zip(dfdt.iter()) {
+                *kim = fum + hd * dm;
+            }
+            for j in 0..i {
+                let c = tab.c[i][j] * inv_h;
+                if c != 0.0 {
+                    for (kim, kj) in ki.iter_mut().zip(&done[j * n..(j + 1) * n]) {
+                        *kim += c * kj;
+                    }
                 }
-                ki[m] = gh * r;
+            }
+            for kim in ki.iter_mut() {
+                *kim *= gh;
             }
             sys.solve(ki);
-            self.stats.linear_solves += 1;
+            stats.linear_solves += 1;
             if !all_finite(ki) {
                 return Attempt::Failed;
             }
         }
         // y_new = u_s + k_s; the error estimate is k_s.
-        let ks = &self.k[(s - 1) * n..s * n];
+        let ks = &k[(s - 1) * n..s * n];
         let mut sum = 0.0;
         for m in 0..n {
-            let yn = self.u[m] + ks[m];
-            self.y_new[m] = yn;
-            let sc = self.settings.atol[m] + self.settings.rtol * y[m].abs().max(yn.abs());
+            let yn = u[m] + ks[m];
+            y_new[m] = yn;
+            let sc = settings.atol[m] + settings.rtol * y[m].abs().max(yn.abs());
             let e = ks[m] / sc;
             sum += e * e;
         }
         let err = (sum / n.max(1) as f64).sqrt();
-        if !(err.is_finite() && all_finite(&self.y_new)) {
+        if !(err.is_finite() && all_finite(y_new)) {
             return Attempt::Failed;
         }
         Attempt::Done(err)
