@@ -6,7 +6,7 @@ use crate::muscle::{force_velocity_at_rest, FiberGeometry};
 use crate::params::{
     ActivationInit, ControlMode, FiberInit, ModelParams, MuscleModel, MuscleParams,
 };
-use crate::pennation::{cos_pennation, MAX_PENNATION};
+use crate::pennation::{cos_pennation, COS_MAX_PENNATION};
 use crate::system::{activation_index, fiber_length_index, OMEGA, THETA};
 use crate::tendon::{force_strain, strain_at_force};
 use crate::thelen2003::{self, EquilibriumStatus};
@@ -55,7 +55,7 @@ pub fn equilibrium_fiber_length(
 ) -> (f64, FiberStart) {
     let geo = FiberGeometry::of(m);
     let h = geo.thickness;
-    let along = (lmt - m.tendon_slack_length).max(geo.min_length * MAX_PENNATION.cos());
+    let along = (lmt - m.tendon_slack_length).max(geo.min_length * COS_MAX_PENNATION);
     // At this length the tendon is exactly slack, so the residual is minus the
     // fiber force (< 0); every longer fiber keeps the tendon slack.
     let lm_slack = (along * along + h * h).sqrt().max(geo.min_length);

@@ -12,7 +12,7 @@ use crate::fiber::{
 };
 use crate::geometry::AngleRange;
 use crate::params::{MuscleConstants, MuscleParams};
-use crate::pennation::{cos_pennation, min_fiber_length, thickness, MAX_PENNATION};
+use crate::pennation::{cos_pennation, min_fiber_length, thickness, COS_MAX_PENNATION};
 use crate::scalar::{c, Scalar};
 use crate::tendon::force_strain;
 
@@ -173,11 +173,11 @@ pub fn fiber_length_controlled<S: Scalar>(
     let vmt = slope * omega;
     let along = lmt - lts; // the fiber's projection on the line of action
     let mut guards = Guards::default();
-    let (lm, cos_a, vm) = if along.re() < geo.min_length * MAX_PENNATION.cos() {
+    let (lm, cos_a, vm) = if along.re() < geo.min_length * COS_MAX_PENNATION {
         // Shorter than the rigid tendon and the shortest fiber allow: the
         // fiber rests at LMmin (MODEL.md 8).
         guards.fiber_at_min_length = true;
-        (c(geo.min_length), c(MAX_PENNATION.cos()), c(0.0))
+        (c(geo.min_length), c(COS_MAX_PENNATION), c(0.0))
     } else {
         let lm = (along * along + geo.thickness * geo.thickness).sqrt();
         let cos_a = along / lm;

@@ -147,6 +147,10 @@ fn pennation_constant_thickness() {
     assert!(close(cos_pennation(l0, h), a0.cos(), 1e-15));
     // At LMmin the angle is 89 degrees.
     let lmin = min_fiber_length(h);
+    // The written-out constants are sin and cos of 89 degrees.
+    use ankle::pennation::{COS_MAX_PENNATION, MAX_PENNATION, SIN_MAX_PENNATION};
+    assert_eq!(SIN_MAX_PENNATION, MAX_PENNATION.sin());
+    assert_eq!(COS_MAX_PENNATION, MAX_PENNATION.cos());
     assert!(close(
         cos_pennation(lmin, h),
         89f64.to_radians().cos(),
