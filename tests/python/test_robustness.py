@@ -356,6 +356,46 @@ def test_meaningless_parameter_is_refused_at_exit_initialization(md, vr, open_sl
     fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=STEP)
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="FMU bug (issue 3): extreme but finite parameters give a non-finite initial state that "
+    "fmi2GetReal reports with fmi2OK in initialization mode and fmi2ExitInitializationMode accepts; "
+    "fix: refuse a non-finite initial state in Simulation::initialize (see docs/robustness.md)",
+)
+@pytest.mark.parametrize(
+    "integers, name, value, excitation",
+    [
+        # a_ss = u/(beta + (1 - beta)u) cancels to 1/0 at u = 1
+        ({}, "muscles.activationDeactivationRatio", 1e16, 1.0),
+        # fiber-length mode has no equilibrium check to catch a path 1e16 m long
+        ({"controlMode": 2}, "gasmed.path.c0", 1e16, 0.01),
+    ],
+)
+def test_parameters_giving_a_non_finite_initial_state_are_refused(md, vr, open_slave, integers, name, value, excitation):
+    fmu, log = open_slave("non-finite-start")
+    if integers:
+        fmu.setInteger([vr(k) for k in integers], list(integers.values()))
+    fmu.setReal([vr(name)], [value])
+    fmu.setupExperiment(tolerance=1e-6, startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([vr(f"{m}.excitation") for m in CASE2], [excitation] * len(CASE2))
+    outs = output_vrs(md)
+    # In initialization mode an output is either finite or refused ...
+    try:
+        y = fmu.getReal(outs)
+    except FMICallException:
+        y = []
+    names = {v.valueReference: v.name for v in md.modelVariables}
+    bad = [names[r] for r, x in zip(outs, y) if not math.isfinite(x)]
+    assert bad == [], f"fmi2GetReal answered fmi2OK with non-finite {bad}"
+    # ... and initialization does not end with a non-finite state.
+    n = len(log.records)
+    with pytest.raises(FMICallException) as e:
+        fmu.exitInitializationMode()
+    assert e.value.status == fmi2Error
+    assert any(s == fmi2Error for (_, s, _, _) in log.since(n))
+
+
 def test_save_restore_and_serialize_through_fmpy_are_bit_identical(md, vr, open_slave):
     outs = output_vrs(md)
     fmu, log = open_slave("save")
