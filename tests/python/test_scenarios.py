@@ -65,12 +65,17 @@ def test_communication_step_independence(simulate):
 
 
 def test_tolerance_convergence(simulate):
-    final = {tol: simulate(case=2, step=1e-3, tolerance=tol)["ankle.angle"][-1] for tol in (1e-4, 1e-6, 1e-8)}
-    d4 = abs(final[1e-4] - final[1e-8])
-    d6 = abs(final[1e-6] - final[1e-8])
-    assert d6 < d4, (
-        f"angle at 0.2 s by tolerance: {final}; |1e-4 - 1e-8| = {d4:.3g}, |1e-6 - 1e-8| = {d6:.3g}"
-        + (" (identical results: is the tolerance ignored?)" if d4 == 0 else "")
+    # With 10 ms communication steps the tolerance, not the communication
+    # grid, sets the integrator's steps; the error against a run at 1e-11
+    # must fall steadily as the tolerance tightens (measured: about 100x per
+    # two decades).
+    final = {
+        tol: simulate(case=2, step=1e-2, tolerance=tol)["ankle.angle"][-1]
+        for tol in (1e-4, 1e-6, 1e-8, 1e-11)
+    }
+    errors = [abs(final[tol] - final[1e-11]) for tol in (1e-4, 1e-6, 1e-8)]
+    assert errors[0] > 10 * errors[1] > 0 and errors[1] > 10 * errors[2], (
+        f"angle at 0.2 s by tolerance: {final}; errors vs 1e-11: {errors}"
     )
 
 
