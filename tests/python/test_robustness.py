@@ -198,7 +198,7 @@ def test_the_binary_checks_the_packed_xmls_guid(fmu_path, md, open_slave):
 
 LOAD_UNLOAD = textwrap.dedent(
     r"""
-    import json, sys
+    import json, shutil, sys
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
@@ -240,6 +240,7 @@ LOAD_UNLOAD = textwrap.dedent(
         del fmu
         rss.append(rss_kib())
         loaded.append(maps_with_library())
+    shutil.rmtree(unzipdir, ignore_errors=True)
     print(json.dumps({"rss_kib": rss, "mapped_after_unload": loaded, "warmup": warmup}))
     """
 )
@@ -458,13 +459,14 @@ def test_messages_contain_no_percent_sign(md, vr, open_slave):
 
 PRINTF_LOGGER = textwrap.dedent(
     r"""
-    import sys
+    import shutil, sys
     from fmpy import extract, read_model_description
     from fmpy.fmi1 import FMICallException
     from fmpy.fmi2 import FMU2Slave
 
     md = read_model_description(sys.argv[1])
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(sys.argv[1]),
+    unzipdir = extract(sys.argv[1])
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                     modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="%s%s%s%s%n%n")
     fmu.instantiate()   # fmpy's default callbacks: vsnprintf(message, ...) then print
@@ -473,6 +475,7 @@ PRINTF_LOGGER = textwrap.dedent(
     except FMICallException:
         pass
     fmu.freeInstance()
+    shutil.rmtree(unzipdir, ignore_errors=True)
     print("survived")
     """
 )
