@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="ankle"
-  guid="{2328f7e1-0e1c-22a6-6f72-2abf2074e22f}"
+  guid="{fa6ea9cd-01a5-8eb3-e7bc-24f52a9d22bb}"
   description="Muscle-driven human ankle: four Hill-type muscles (soleus, gastrocnemius medialis and lateralis, tibialis anterior) on a one-degree-of-freedom joint, after the thesis 'Application of Circuit Theory on Modeling of Lower Leg Muscles'"
   version="0.1.0"
   generationTool="ankle-fmu"
@@ -12,7 +12,7 @@
     modelIdentifier="ankle"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
-    canInterpolateInputs="false"
+    canInterpolateInputs="true"
     maxOutputDerivativeOrder="0"
     canRunAsynchronuously="false"
     canBeInstantiatedOnlyOncePerProcess="false"
@@ -49,6 +49,12 @@
       <Enumeration>
         <Item name="thesis" value="1" description="The thesis's Hill-type muscle as MODEL.md specifies it"/>
         <Item name="thelen2003" value="2" description="OpenSim 4.6's Thelen2003Muscle with gait2392's properties"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="JointMode">
+      <Enumeration>
+        <Item name="forwardDynamics" value="1" description="The FMU's own foot: I*domega/dt = sum r*FT + externalMoment (MODEL.md 9)"/>
+        <Item name="prescribedKinematics" value="2" description="No joint equation: angleIn and angularVelocityIn drive the muscles; an external plant applies ankle.moment"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="FiberInitialization">
@@ -117,6 +123,9 @@
     <ScalarVariable name="muscleModel" valueReference="4" description="Muscle formulation: the thesis's (MODEL.md) or OpenSim 4.6's Thelen2003Muscle" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="MuscleModel" start="1"/>
     </ScalarVariable>
+    <ScalarVariable name="jointMode" valueReference="5" description="What moves the joint: the FMU's foot (forwardDynamics) or an external plant through ankle.angleIn and ankle.angularVelocityIn (prescribedKinematics)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="JointMode" start="1"/>
+    </ScalarVariable>
     <ScalarVariable name="thelen2003.fmaxTendonStrain" valueReference="70" description="Thelen2003 (muscleModel = thelen2003): FmaxTendonStrain: tendon strain at F0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="0.033"/>
     </ScalarVariable>
@@ -155,6 +164,12 @@
     </ScalarVariable>
     <ScalarVariable name="ankle.externalMoment" valueReference="50" description="External moment on the foot, dorsiflexion positive" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ankle.angleIn" valueReference="51" description="Prescribed ankle angle, dorsiflexion positive (jointMode = prescribedKinematics; ignored otherwise). Also the initial angle in that mode" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ankle.angularVelocityIn" valueReference="52" description="Prescribed ankle angular velocity, dorsiflexion positive (jointMode = prescribedKinematics; ignored otherwise); within a step the angle follows angleIn + angularVelocityIn*(t - t_k)" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="ankle.angle" valueReference="60" description="Ankle angle theta, dorsiflexion positive" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad" displayUnit="deg"/>
@@ -480,12 +495,9 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
       <Unknown index="50"/>
       <Unknown index="51"/>
       <Unknown index="52"/>
@@ -496,9 +508,9 @@
       <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
-      <Unknown index="73"/>
-      <Unknown index="74"/>
-      <Unknown index="75"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
       <Unknown index="76"/>
       <Unknown index="77"/>
       <Unknown index="78"/>
@@ -509,9 +521,9 @@
       <Unknown index="83"/>
       <Unknown index="84"/>
       <Unknown index="85"/>
-      <Unknown index="99"/>
-      <Unknown index="100"/>
-      <Unknown index="101"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
       <Unknown index="102"/>
       <Unknown index="103"/>
       <Unknown index="104"/>
@@ -522,9 +534,9 @@
       <Unknown index="109"/>
       <Unknown index="110"/>
       <Unknown index="111"/>
-      <Unknown index="125"/>
-      <Unknown index="126"/>
-      <Unknown index="127"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="114"/>
       <Unknown index="128"/>
       <Unknown index="129"/>
       <Unknown index="130"/>
@@ -535,15 +547,15 @@
       <Unknown index="135"/>
       <Unknown index="136"/>
       <Unknown index="137"/>
+      <Unknown index="138"/>
+      <Unknown index="139"/>
+      <Unknown index="140"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="12"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
       <Unknown index="50"/>
       <Unknown index="51"/>
       <Unknown index="52"/>
@@ -554,9 +566,9 @@
       <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
-      <Unknown index="73"/>
-      <Unknown index="74"/>
-      <Unknown index="75"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
       <Unknown index="76"/>
       <Unknown index="77"/>
       <Unknown index="78"/>
@@ -567,9 +579,9 @@
       <Unknown index="83"/>
       <Unknown index="84"/>
       <Unknown index="85"/>
-      <Unknown index="99"/>
-      <Unknown index="100"/>
-      <Unknown index="101"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
       <Unknown index="102"/>
       <Unknown index="103"/>
       <Unknown index="104"/>
@@ -580,9 +592,9 @@
       <Unknown index="109"/>
       <Unknown index="110"/>
       <Unknown index="111"/>
-      <Unknown index="125"/>
-      <Unknown index="126"/>
-      <Unknown index="127"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="114"/>
       <Unknown index="128"/>
       <Unknown index="129"/>
       <Unknown index="130"/>
@@ -593,6 +605,9 @@
       <Unknown index="135"/>
       <Unknown index="136"/>
       <Unknown index="137"/>
+      <Unknown index="138"/>
+      <Unknown index="139"/>
+      <Unknown index="140"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

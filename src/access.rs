@@ -6,7 +6,7 @@
 //! Checks of causality, variability and FMI state are the FMI layer's; this
 //! module checks values.
 
-use crate::params::{ActivationInit, ControlMode, FiberInit, MuscleModel};
+use crate::params::{ActivationInit, ControlMode, FiberInit, JointMode, MuscleModel};
 use crate::simulation::Simulation;
 use crate::variables::{GlobalVar, MuscleVar, Var};
 
@@ -29,6 +29,8 @@ pub enum SetError {
     NotFinite,
     /// Not one of the enumeration's items.
     NotAnItem(&'static str),
+    /// A derivative for a variable that is not a Real input.
+    NotAnInput,
 }
 
 /// A value that was accepted after a change, to be reported as a warning.
@@ -71,6 +73,7 @@ impl Simulation {
             Var::Global(g) => match g {
                 GlobalVar::ControlMode => Integer(p.control_mode as i32),
                 GlobalVar::MuscleModel => Integer(p.muscle_model as i32),
+                GlobalVar::JointMode => Integer(p.joint_mode as i32),
                 GlobalVar::Thelen2003FmaxTendonStrain => Real(p.thelen.fmax_tendon_strain),
                 GlobalVar::Thelen2003FmaxMuscleStrain => Real(p.thelen.fmax_muscle_strain),
                 GlobalVar::Thelen2003KShapeActive => Real(p.thelen.kshape_active),
@@ -109,6 +112,8 @@ impl Simulation {
                 GlobalVar::MusclesEccentricForceRatio => Real(k.fecc),
                 GlobalVar::MusclesEccentricSlopeFactor => Real(k.s),
                 GlobalVar::AnkleExternalMoment => Real(self.external_moment()),
+                GlobalVar::AnkleAngleIn => Real(self.angle_in()),
+                GlobalVar::AnkleAngularVelocityIn => Real(self.angular_velocity_in()),
                 GlobalVar::AnkleAngle => Real(o.joint.angle),
                 GlobalVar::AnkleAngularVelocity => Real(o.joint.angular_velocity),
                 GlobalVar::AnkleMoment => Real(o.joint.moment),
@@ -165,6 +170,11 @@ impl Simulation {
                         p.muscle_model = MuscleModel::try_from(integer(v)?)
                             .map_err(|_| SetError::NotAnItem("1 (thesis) or 2 (thelen2003)"))?
                     }
+                    GlobalVar::JointMode => {
+                        p.joint_mode = JointMode::try_from(integer(v)?).map_err(|_| {
+                            SetError::NotAnItem("1 (forwardDynamics) or 2 (prescribedKinematics)")
+                        })?
+                    }
                     GlobalVar::Thelen2003FmaxTendonStrain => p.thelen.fmax_tendon_strain = real(v)?,
                     GlobalVar::Thelen2003FmaxMuscleStrain => p.thelen.fmax_muscle_strain = real(v)?,
                     GlobalVar::Thelen2003KShapeActive => p.thelen.kshape_active = real(v)?,
@@ -214,6 +224,14 @@ impl Simulation {
                         let m = real(v)?;
                         self.set_external_moment(m);
                     }
+                    GlobalVar::AnkleAngleIn => {
+                        let x = real(v)?;
+                        self.set_angle_in(x);
+                    }
+                    GlobalVar::AnkleAngularVelocityIn => {
+                        let x = real(v)?;
+                        self.set_angular_velocity_in(x);
+                    }
                     GlobalVar::MusclesHillBrel
                     | GlobalVar::AnkleAngle
                     | GlobalVar::AnkleAngularVelocity
@@ -259,5 +277,25 @@ impl Simulation {
             }
         }
         Ok(None)
+    }
+
+    /// Sets the first time derivative of input `var` at the current
+    /// communication point (fmi2SetRealInputDerivatives, order 1): from now
+    /// on the input is its current value plus `d`·(t - now), until its value
+    /// is set again (which resets the derivative to 0) or a new derivative is
+    /// given.
+    pub fn set_derivative(&mut self, var: Var, d: f64) -> Result<(), SetError> {
+        if !d.is_finite() {
+            return Err(SetError::NotFinite);
+        }
+        let inputs = self.inputs_mut();
+        match var {
+            Var::Muscle(i, MuscleVar::Excitation) => inputs.excitation_rate[i] = d,
+            Var::Global(GlobalVar::AnkleExternalMoment) => inputs.external_moment_rate = d,
+            Var::Global(GlobalVar::AnkleAngleIn) => inputs.angle_rate = d,
+            Var::Global(GlobalVar::AnkleAngularVelocityIn) => inputs.angular_velocity_rate = d,
+            _ => return Err(SetError::NotAnInput),
+        }
+        Ok(())
     }
 }

@@ -11,6 +11,12 @@ pub fn activation_rate<S: Scalar>(u: f64, a: S, t_act: f64, beta: f64) -> S {
     (a * (-(beta + (1.0 - beta) * u)) + u) / t_act
 }
 
+/// d(da/dt)/du = (1 - (1 - beta)·a) / Tact: how the activation rate
+/// responds to the excitation (for df/dt when the excitation is a ramp).
+pub fn activation_rate_du(a: f64, t_act: f64, beta: f64) -> f64 {
+    (1.0 - (1.0 - beta) * a) / t_act
+}
+
 /// The activation a constant excitation settles to: a_ss = u/(beta + (1 - beta)·u).
 pub fn steady_state_activation(u: f64, beta: f64) -> f64 {
     u / (beta + (1.0 - beta) * u)

@@ -7,7 +7,7 @@ use crate::fmi2::model::{CoSimModel, Log, StepFailure};
 use crate::init::FiberStart;
 use crate::params::ModelParams;
 use crate::simulation::{Simulation, DEFAULT_TOLERANCE};
-use crate::variables::{self, Causality, VarInfo};
+use crate::variables::{self, Causality, GlobalVar, Var, VarInfo};
 use bincode::Options;
 
 /// The encoding of a serialized model state: bincode with fixed-width
@@ -51,6 +51,14 @@ impl AnkleFmu {
     }
 }
 
+/// Whether `var` is one of the inputs that prescribe the joint's motion.
+fn prescribes_kinematics(var: &VarInfo) -> bool {
+    matches!(
+        var.var,
+        Var::Global(GlobalVar::AnkleAngleIn) | Var::Global(GlobalVar::AnkleAngularVelocityIn)
+    )
+}
+
 impl CoSimModel for AnkleFmu {
     const GUID: &'static str = variables::GUID;
 
@@ -84,7 +92,12 @@ impl CoSimModel for AnkleFmu {
     }
 
     fn set(&mut self, var: &VarInfo, value: Value) -> Result<Option<String>, String> {
-        match self.sim.set(var.var, value) {
+        let result = self.sim.set(var.var, value);
+        if result.is_ok() && self.phase == Phase::Running && prescribes_kinematics(var) {
+            // Direct feedthrough: outputs read next are at the new angle.
+            self.sim.apply_prescribed_kinematics();
+        }
+        match result {
             Ok(None) => Ok(None),
             Ok(Some(SetWarning::Clamped { given, used })) => Ok(Some(format!(
                 "{} = {given} is outside its range; clamped to {used}",
@@ -92,6 +105,12 @@ impl CoSimModel for AnkleFmu {
             ))),
             Err(e) => Err(format!("value refused: {e:?}")),
         }
+    }
+
+    fn set_input_derivative(&mut self, var: &VarInfo, value: f64) -> Result<(), String> {
+        self.sim
+            .set_derivative(var.var, value)
+            .map_err(|e| format!("derivative refused: {e:?}"))
     }
 
     fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) {

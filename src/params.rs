@@ -24,6 +24,17 @@ pub enum MuscleModel {
     Thelen2003 = 2,
 }
 
+/// What moves the joint: the FMU's own foot (MODEL.md 9) or an external
+/// plant that prescribes the angle and angular velocity through inputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum JointMode {
+    /// The joint equation I·domega/dt = sum r·FT + M_ext (MODEL.md 9).
+    ForwardDynamics = 1,
+    /// No joint equation: `ankle.angleIn` and `ankle.angularVelocityIn`
+    /// drive the geometry; the plant applies `ankle.moment`.
+    PrescribedKinematics = 2,
+}
+
 /// Where the initial activation comes from (MODEL.md 10).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum ActivationInit {
@@ -54,6 +65,7 @@ macro_rules! enum_from_i32 {
 }
 enum_from_i32!(ControlMode, Musculotendon = 1, FiberLength = 2);
 enum_from_i32!(MuscleModel, Thesis = 1, Thelen2003 = 2);
+enum_from_i32!(JointMode, ForwardDynamics = 1, PrescribedKinematics = 2);
 enum_from_i32!(ActivationInit, SteadyState = 1, Given = 2);
 enum_from_i32!(FiberInit, Equilibrium = 1, TendonForce = 2);
 
@@ -134,6 +146,7 @@ impl Default for MuscleConstants {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ModelParams {
     pub control_mode: ControlMode,
+    pub joint_mode: JointMode,
     pub muscle_model: MuscleModel,
     /// The Thelen2003 properties (used when `muscle_model` is Thelen2003).
     pub thelen: ThelenParams,
@@ -244,6 +257,7 @@ impl Default for ModelParams {
     fn default() -> Self {
         ModelParams {
             control_mode: ControlMode::Musculotendon,
+            joint_mode: JointMode::ForwardDynamics,
             muscle_model: MuscleModel::Thesis,
             thelen: ThelenParams::default(),
             activation_init: ActivationInit::SteadyState,

@@ -7,7 +7,7 @@
 
 use crate::init::{initial_state, FiberStart};
 use crate::outputs::Outputs;
-use crate::params::{ControlMode, ModelParams, ParamError};
+use crate::params::{ControlMode, JointMode, ModelParams, ParamError};
 use crate::solver::{Rosenbrock, Settings, SolverError, Stats};
 use crate::system::{activation_index, fiber_length_index, AnkleSystem, OMEGA, THETA};
 
@@ -110,21 +110,76 @@ impl Simulation {
         &mut self.system.params
     }
 
-    /// Sets muscle `i`'s excitation (clamped to [0, 1] by the caller's rules).
+    /// Sets muscle `i`'s excitation (clamped to [0, 1] by the caller's
+    /// rules) from now on; its derivative becomes 0.
     pub fn set_excitation(&mut self, i: usize, u: f64) {
         self.system.inputs.excitation[i] = u;
+        self.system.inputs.excitation_rate[i] = 0.0;
     }
 
     pub fn excitation(&self, i: usize) -> f64 {
         self.system.inputs.excitation[i]
     }
 
+    /// Sets the external moment from now on; its derivative becomes 0.
     pub fn set_external_moment(&mut self, m: f64) {
         self.system.inputs.external_moment = m;
+        self.system.inputs.external_moment_rate = 0.0;
     }
 
     pub fn external_moment(&self) -> f64 {
         self.system.inputs.external_moment
+    }
+
+    /// Sets the prescribed angle (prescribed kinematics) from now on; its
+    /// derivative becomes 0.
+    pub fn set_angle_in(&mut self, theta: f64) {
+        self.system.inputs.angle = theta;
+        self.system.inputs.angle_rate = 0.0;
+    }
+
+    pub fn angle_in(&self) -> f64 {
+        self.system.inputs.angle
+    }
+
+    /// Sets the prescribed angular velocity (prescribed kinematics) from now
+    /// on; its derivative becomes 0.
+    pub fn set_angular_velocity_in(&mut self, omega: f64) {
+        self.system.inputs.angular_velocity = omega;
+        self.system.inputs.angular_velocity_rate = 0.0;
+    }
+
+    pub fn angular_velocity_in(&self) -> f64 {
+        self.system.inputs.angular_velocity
+    }
+
+    /// The inputs with their derivatives.
+    pub fn inputs(&self) -> &crate::system::Inputs {
+        &self.system.inputs
+    }
+
+    /// The inputs, for setting derivatives ([`Simulation::set_derivative`]).
+    pub(crate) fn inputs_mut(&mut self) -> &mut crate::system::Inputs {
+        &mut self.system.inputs
+    }
+
+    /// The joint mode.
+    pub fn joint_mode(&self) -> JointMode {
+        self.system.params.joint_mode
+    }
+
+    /// In prescribed kinematics, puts the prescribed angle and angular
+    /// velocity into the state and recomputes the outputs, so outputs read
+    /// after setting the angle inputs are those at the new angle (the angle
+    /// has direct feedthrough to lengths, forces and the moment). Does
+    /// nothing in forward dynamics. Call only on an initialized simulation.
+    pub fn apply_prescribed_kinematics(&mut self) {
+        if self.system.forward_dynamics() {
+            return;
+        }
+        self.y[THETA] = self.system.inputs.angle;
+        self.y[OMEGA] = self.system.inputs.angular_velocity;
+        self.outputs.update(&self.system, &self.y);
     }
 
     /// Sets the relative tolerance used from the next initialization on.
@@ -175,7 +230,16 @@ impl Simulation {
     /// Returns the way each muscle's fiber started.
     pub fn initialize(&mut self, start_time: f64) -> Result<Vec<FiberStart>, InitError> {
         self.system.params.validate().map_err(InitError::Param)?;
-        let (y, starts) = initial_state(&self.system.params, &self.system.inputs.excitation);
+        let (y, starts) = if self.system.forward_dynamics() {
+            initial_state(&self.system.params, &self.system.inputs.excitation)
+        } else {
+            // Prescribed kinematics: the plant's angle inputs are the
+            // initial angle and angular velocity.
+            let mut p = self.system.params.clone();
+            p.initial_angle = self.system.inputs.angle;
+            p.initial_angular_velocity = self.system.inputs.angular_velocity;
+            initial_state(&p, &self.system.inputs.excitation)
+        };
         if let Some(i) = starts.iter().position(|s| *s == FiberStart::NoEquilibrium) {
             return Err(InitError::NoEquilibrium {
                 muscle: self.system.params.muscles[i].key.clone(),
@@ -188,6 +252,7 @@ impl Simulation {
         self.y = y;
         self.y_saved = self.y.clone();
         self.t = start_time;
+        self.system.inputs.t_ref = start_time;
         self.outputs.update(&self.system, &self.y);
         Ok(starts)
     }
@@ -199,10 +264,12 @@ impl Simulation {
     }
 
     /// Advances from `t` (the current time, as the importer counts it) to
-    /// `t_end` with the inputs held. On error the simulation stays at the
-    /// last communication point.
+    /// `t_end`, each input following its value and derivative from `t`. On
+    /// error the simulation stays at the last communication point.
     pub fn step_to(&mut self, t: f64, t_end: f64) -> Result<(), StepError> {
         self.t = t;
+        self.system.inputs.t_ref = t;
+        self.apply_prescribed_kinematics();
         self.y_saved.copy_from_slice(&self.y);
         let saved_solver_h = self.solver.step_proposal();
         let result = self
@@ -220,6 +287,9 @@ impl Simulation {
             self.outputs.update(&self.system, &self.y);
             return Err(StepError::NonFinite);
         }
+        let prescribed =
+            (!self.system.forward_dynamics()).then_some((self.y[THETA], self.y[OMEGA]));
+        self.system.inputs.advance_to(t_end, prescribed);
         self.t = t_end;
         Ok(())
     }

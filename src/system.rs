@@ -5,12 +5,18 @@
 //! fiber-length-controlled mode (MODEL.md 8) the fiber length follows the
 //! joint algebraically; its slot is then held constant (rate 0) and unused,
 //! so both modes share one layout and one Jacobian structure.
+//!
+//! In prescribed kinematics (`jointMode = prescribedKinematics`) the joint
+//! equation is dropped but the layout stays: theta' = omega and omega' = the
+//! prescribed angular acceleration, with theta and omega set from the inputs
+//! at every communication point, so the muscle equations are unchanged and
+//! the Jacobian is still an arrow (its joint row no longer sees the muscles).
 
-use crate::activation::activation_rate;
+use crate::activation::{activation_rate, activation_rate_du};
 use crate::arrow::{muscle_offset, ArrowJacobian};
 use crate::joint::angular_acceleration;
 use crate::muscle::{fiber_length_controlled, musculotendon, Guards, MuscleState};
-use crate::params::{ControlMode, ModelParams, MuscleModel};
+use crate::params::{ControlMode, JointMode, ModelParams, MuscleModel};
 use crate::scalar::Scalar;
 use crate::scalar::{direction, gradient, seed, MuscleDual};
 use crate::solver::StiffSystem;
@@ -32,13 +38,107 @@ pub fn fiber_length_index(i: usize) -> usize {
     muscle_offset(i) + 1
 }
 
-/// The inputs, held constant over a communication step (MODEL.md 10).
+/// The inputs over a communication step. Each input is a first-order
+/// polynomial from the communication point `t_ref` (the step's start):
+/// `x(t) = x + dx·(t - t_ref)`. The derivatives `dx` are zero unless the
+/// importer set them with fmi2SetRealInputDerivatives (canInterpolateInputs);
+/// setting an input's value resets its derivative to zero (MODEL.md 10: an
+/// input set at t holds from t on).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Inputs {
-    /// Excitation u of each muscle, in [0, 1].
+    /// Excitation u of each muscle at `t_ref`, in [0, 1].
     pub excitation: Vec<f64>,
-    /// External moment on the foot in N·m, dorsiflexion positive.
+    /// External moment on the foot in N·m at `t_ref`, dorsiflexion positive
+    /// (forward dynamics only).
     pub external_moment: f64,
+    /// Prescribed angle in rad at `t_ref` (prescribed kinematics only).
+    pub angle: f64,
+    /// Prescribed angular velocity in rad/s at `t_ref` (prescribed kinematics only).
+    pub angular_velocity: f64,
+    /// d/dt of each excitation, 1/s.
+    pub excitation_rate: Vec<f64>,
+    /// d/dt of the external moment, N·m/s.
+    pub external_moment_rate: f64,
+    /// d/dt of the prescribed angle, rad/s. Accepted for completeness; the
+    /// angle's rate within a step is the prescribed angular velocity.
+    pub angle_rate: f64,
+    /// d/dt of the prescribed angular velocity (the angular acceleration), rad/s².
+    pub angular_velocity_rate: f64,
+    /// The time the values above hold at.
+    pub t_ref: f64,
+}
+
+impl Inputs {
+    fn new(n: usize) -> Self {
+        Inputs {
+            excitation: vec![0.0; n],
+            external_moment: 0.0,
+            angle: 0.0,
+            angular_velocity: 0.0,
+            excitation_rate: vec![0.0; n],
+            external_moment_rate: 0.0,
+            angle_rate: 0.0,
+            angular_velocity_rate: 0.0,
+            t_ref: 0.0,
+        }
+    }
+
+    /// Muscle `i`'s excitation at `t` and its time derivative there: the
+    /// line from `t_ref`, clamped to [0, 1] (where it is clamped the
+    /// derivative is 0).
+    pub fn excitation_at(&self, i: usize, t: f64) -> (f64, f64) {
+        let du = self.excitation_rate[i];
+        let u = self.excitation[i] + du * (t - self.t_ref);
+        if u < 0.0 {
+            (0.0, 0.0)
+        } else if u > 1.0 {
+            (1.0, 0.0)
+        } else {
+            (u, du)
+        }
+    }
+
+    /// The external moment at `t`.
+    pub fn external_moment_at(&self, t: f64) -> f64 {
+        self.external_moment + self.external_moment_rate * (t - self.t_ref)
+    }
+
+    /// Whether every value is finite and the sizes are `n`.
+    fn is_consistent(&self, n: usize) -> bool {
+        self.excitation.len() == n
+            && self.excitation_rate.len() == n
+            && self.excitation.iter().all(|u| (0.0..=1.0).contains(u))
+            && self.excitation_rate.iter().all(|x| x.is_finite())
+            && [
+                self.external_moment,
+                self.angle,
+                self.angular_velocity,
+                self.external_moment_rate,
+                self.angle_rate,
+                self.angular_velocity_rate,
+                self.t_ref,
+            ]
+            .iter()
+            .all(|x| x.is_finite())
+    }
+
+    /// Moves the reference time to `t` (the next communication point),
+    /// keeping every polynomial: values become those at `t`, derivatives
+    /// stay. In prescribed kinematics `prescribed` is the (theta, omega) the
+    /// step ended in, which the angle inputs become (the angle's exact
+    /// quadratic); otherwise they follow their own lines.
+    pub fn advance_to(&mut self, t: f64, prescribed: Option<(f64, f64)>) {
+        let dt = t - self.t_ref;
+        for i in 0..self.excitation.len() {
+            self.excitation[i] = self.excitation_at(i, t).0;
+        }
+        self.external_moment = self.external_moment_at(t);
+        (self.angle, self.angular_velocity) = prescribed.unwrap_or((
+            self.angle + self.angle_rate * dt,
+            self.angular_velocity + self.angular_velocity_rate * dt,
+        ));
+        self.t_ref = t;
+    }
 }
 
 /// What the right-hand side noticed since the last time it was asked: the
@@ -62,10 +162,7 @@ impl AnkleSystem {
     pub fn new(params: ModelParams) -> Self {
         let n = params.muscles.len();
         AnkleSystem {
-            inputs: Inputs {
-                excitation: vec![0.0; n],
-                external_moment: 0.0,
-            },
+            inputs: Inputs::new(n),
             observed: Observed {
                 guards: vec![Guards::default(); n],
                 left_angle_range: false,
@@ -78,15 +175,9 @@ impl AnkleSystem {
     /// Whether the per-muscle sizes agree.
     pub fn is_consistent(&self) -> bool {
         let n = self.params.muscles.len();
-        self.inputs.excitation.len() == n
+        self.inputs.is_consistent(n)
             && self.observed.guards.len() == n
             && self.jacobian.muscle_count() == n
-            && self
-                .inputs
-                .excitation
-                .iter()
-                .all(|u| (0.0..=1.0).contains(u))
-            && self.inputs.external_moment.is_finite()
     }
 
     /// Number of states.
@@ -116,14 +207,28 @@ impl AnkleSystem {
         }
     }
 
-    /// da/dt of muscle `i` in the chosen formulation.
-    fn activation_rate<S: Scalar>(&self, i: usize, a: S) -> S {
+    /// da/dt of muscle `i` at excitation `u` in the chosen formulation.
+    fn activation_rate<S: Scalar>(&self, u: f64, a: S) -> S {
         let p = &self.params;
-        let u = self.inputs.excitation[i];
         match p.muscle_model {
             MuscleModel::Thesis => activation_rate(u, a, p.constants.t_act, p.constants.beta),
             MuscleModel::Thelen2003 => thelen2003::activation_rate(u, a, &p.thelen),
         }
+    }
+
+    /// d(da/dt)/du at excitation `u` and activation `a`.
+    fn activation_rate_du(&self, u: f64, a: f64) -> f64 {
+        let p = &self.params;
+        match p.muscle_model {
+            MuscleModel::Thesis => activation_rate_du(a, p.constants.t_act, p.constants.beta),
+            MuscleModel::Thelen2003 => thelen2003::activation_rate_du(u, a, &p.thelen),
+        }
+    }
+
+    /// Whether the joint equation is in the system (forward dynamics) or the
+    /// angle and angular velocity follow the inputs (prescribed kinematics).
+    pub fn forward_dynamics(&self) -> bool {
+        self.params.joint_mode == JointMode::ForwardDynamics
     }
 
     /// Whether the fiber length is a state (musculotendon mode) or follows
@@ -150,7 +255,7 @@ impl StiffSystem for AnkleSystem {
         self.state_dim()
     }
 
-    fn rhs(&mut self, _t: f64, y: &[f64], dydt: &mut [f64]) {
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let mut moment = 0.0;
         for i in 0..self.params.muscles.len() {
             let (ia, il) = (activation_index(i), fiber_length_index(i));
@@ -164,7 +269,8 @@ impl StiffSystem for AnkleSystem {
             let g = &mut self.observed.guards[i];
             g.force_velocity_clamped |= s.guards.force_velocity_clamped;
             g.fiber_at_min_length |= s.guards.fiber_at_min_length;
-            dydt[ia] = self.activation_rate(i, y[ia]);
+            let (u, _) = self.inputs.excitation_at(i, t);
+            dydt[ia] = self.activation_rate(u, y[ia]);
             dydt[il] = if self.fiber_length_is_state() {
                 s.fiber_velocity
             } else {
@@ -176,17 +282,31 @@ impl StiffSystem for AnkleSystem {
             self.observed.left_angle_range = true;
         }
         dydt[THETA] = y[OMEGA];
-        dydt[OMEGA] = angular_acceleration(
-            moment,
-            self.inputs.external_moment,
-            self.params.foot_inertia,
-        );
+        dydt[OMEGA] = if self.forward_dynamics() {
+            angular_acceleration(
+                moment,
+                self.inputs.external_moment_at(t),
+                self.params.foot_inertia,
+            )
+        } else {
+            // Prescribed kinematics: omega follows its input's line, theta
+            // integrates it (the angle's quadratic within the step).
+            self.inputs.angular_velocity_rate
+        };
     }
 
-    fn jacobian(&mut self, _t: f64, y: &[f64], dfdt: &mut [f64]) {
-        // The inputs are constant within a step: the system is autonomous.
+    fn jacobian(&mut self, t: f64, y: &[f64], dfdt: &mut [f64]) {
+        // The inputs are lines in t within a step (input derivatives), so
+        // the system is not autonomous: df/dt comes from the excitations'
+        // rates through the activation dynamics and, in forward dynamics,
+        // from the external moment's rate. In prescribed kinematics the joint
+        // rows are theta' = omega, omega' = const: no explicit t.
         dfdt.fill(0.0);
+        let forward = self.forward_dynamics();
         let inertia = self.params.foot_inertia;
+        if forward {
+            dfdt[OMEGA] = self.inputs.external_moment_rate / inertia;
+        }
         let mut dm_dtheta = 0.0;
         let mut dm_domega = 0.0;
         for i in 0..self.params.muscles.len() {
@@ -206,11 +326,18 @@ impl StiffSystem for AnkleSystem {
             } else {
                 MuscleDual::from(0.0)
             };
-            let da = gradient(&self.activation_rate(i, a));
+            let (u, du_dt) = self.inputs.excitation_at(i, t);
+            dfdt[activation_index(i)] = self.activation_rate_du(u, y[activation_index(i)]) * du_dt;
+            let da = gradient(&self.activation_rate(u, a));
             let dl = gradient(&rate_lm);
             let dm = gradient(&s.moment);
             let jmm = Matrix2::new(da[ACTIVATION], 0.0, dl[ACTIVATION], dl[FIBER_LENGTH]);
             let jmj = Matrix2::new(0.0, 0.0, dl[ANGLE], dl[ANGULAR_VELOCITY]);
+            if !forward {
+                // The muscles do not move the joint.
+                self.jacobian.set_muscle(i, jmm, jmj, Matrix2::zeros());
+                continue;
+            }
             let jjm = Matrix2::new(
                 0.0,
                 0.0,

@@ -306,6 +306,24 @@ pub fn activation_rate<S: Scalar>(u: f64, a: S, p: &ThelenParams) -> S {
     (-a + u) / tau
 }
 
+/// d(activation_rate)/du at excitation `u` and activation `a`: 1/tau inside
+/// the excitation's clamp range, 0 where the clamp holds it. (Where u crosses
+/// a, tau switches; the derivative is that of the side `u` is on.)
+pub fn activation_rate_du(u: f64, a: f64, p: &ThelenParams) -> f64 {
+    let lo = p.minimum_activation;
+    if u < lo || u > 1.0 {
+        return 0.0;
+    }
+    let a = clamp_activation(a, p);
+    let k = a * 1.5 + 0.5;
+    let tau = if u > a {
+        k * p.activation_time_constant
+    } else {
+        p.deactivation_time_constant / k
+    };
+    1.0 / tau
+}
+
 /// The activation a constant excitation settles to under [`activation_rate`].
 pub fn steady_state_activation(u: f64, p: &ThelenParams) -> f64 {
     u.clamp(p.minimum_activation, 1.0)

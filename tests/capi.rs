@@ -503,15 +503,15 @@ fn eight_instances_on_eight_threads_equal_sequential_runs() {
 #[test]
 fn unsupported_functions_answer_error_with_a_message() {
     let f = case2_instance("unsupported", CASE2);
-    let r = vr("soleus.excitation");
+    let r = vr("ankle.moment");
     let order = 1;
-    let v = 0.0;
+    let mut v = 0.0;
     unsafe {
         assert_eq!(
-            lib().fmi2SetRealInputDerivatives(f.c, &r, 1, &order, &v),
+            lib().fmi2GetRealOutputDerivatives(f.c, &r, 1, &order, &mut v),
             ERROR
         );
-        assert!(f.last_message().contains("canInterpolateInputs"));
+        assert!(f.last_message().contains("maxOutputDerivativeOrder"));
         assert_eq!(lib().fmi2CancelStep(f.c), ERROR);
         let mut st = 0;
         assert_eq!(

@@ -785,16 +785,63 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
 #[no_mangle]
 pub extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *const fmi2Real,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
 ) -> fmi2Status {
-    refuse::<Model>(
-        c,
-        "fmi2SetRealInputDerivatives",
-        "input derivatives are not supported (canInterpolateInputs = false)",
-    )
+    const F: &str = "fmi2SetRealInputDerivatives";
+    with_instance::<Model>(c, F, |inst| {
+        let (Some(vrs), Some(orders), Some(vals)) =
+            (slice(vr, nvr), slice(order, nvr), slice(value, nvr))
+        else {
+            inst.error(F, "null vr, order or value array with nvr > 0");
+            return ERROR;
+        };
+        // Check everything first, so a refused call changes nothing.
+        for ((&r, &k), &x) in vrs.iter().zip(orders).zip(vals) {
+            let Some(var) = variable(inst, F, r, VarType::Real) else {
+                return ERROR;
+            };
+            if var.causality != Causality::Input {
+                inst.error(
+                    F,
+                    &format!(
+                        "{} (value reference {r}) is not an input; derivatives can be set for inputs only",
+                        var.name
+                    ),
+                );
+                return ERROR;
+            }
+            if k != 1 {
+                inst.error(
+                    F,
+                    &format!(
+                        "{}: order = {k} refused; this FMU interpolates inputs linearly and takes first derivatives (order 1) only",
+                        var.name
+                    ),
+                );
+                return ERROR;
+            }
+            if !x.is_finite() {
+                inst.error(
+                    F,
+                    &format!("{}: derivative {x} is not finite; refused", var.name),
+                );
+                return ERROR;
+            }
+        }
+        for (&r, &x) in vrs.iter().zip(vals) {
+            let Some(var) = Model::variable(r) else {
+                return ERROR; // looked up above; cannot happen
+            };
+            if let Err(msg) = inst.model.set_input_derivative(var, x) {
+                inst.error(F, &format!("{}: {msg}", var.name));
+                return ERROR;
+            }
+        }
+        OK
+    })
 }
 
 #[no_mangle]

@@ -37,6 +37,12 @@ pub trait CoSimModel: Sized + Clone {
     /// a warning.
     fn set(&mut self, var: &VarInfo, value: Value) -> Result<Option<String>, String>;
 
+    /// fmi2SetRealInputDerivatives with order 1: `var` is a Real input,
+    /// already checked by the FMI layer, `value` finite. The derivative
+    /// holds from the current communication point until the input is set
+    /// again.
+    fn set_input_derivative(&mut self, var: &VarInfo, value: f64) -> Result<(), String>;
+
     /// fmi2SetupExperiment.
     fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64);
 

@@ -25,7 +25,7 @@ use super::state::State;
 /// The first bytes of every serialized state.
 pub const MAGIC: &[u8; 8] = b"ANKLEFMU";
 /// The version of the serialized form written by this build.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// Marks a live `Snapshot` allocation, so a pointer that is not one is
 /// refused rather than used (as far as a pointer can be checked at all).
 const TAG: u64 = 0x414e_4b4c_4553_4e41;
