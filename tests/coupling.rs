@@ -334,3 +334,39 @@ fn prescribed_kinematics_save_restore_is_bit_identical() {
     f.free_state(s);
     f.free_state(s2);
 }
+
+#[test]
+fn external_moment_and_its_derivative_drive_the_foot_in_forward_dynamics() {
+    // Every muscle out of the network: the foot is the inertia alone, and
+    // M(t) = M0 + dM·t gives theta = M0·t²/(2I) + dM·t³/(6I) exactly.
+    let f = Fmu::new("external-moment");
+    assert_eq!(f.setup(Some(1e-10), 0.0), OK);
+    assert_eq!(f.enter(), OK);
+    for m in MUSCLES {
+        assert_eq!(f.set_bool(&format!("{m}.enabled"), false), OK);
+    }
+    assert_eq!(f.set_real("ankle.externalMoment", 0.5), OK);
+    assert_eq!(f.exit(), OK, "{}", f.last_message());
+    assert_eq!(set_derivative(&f, "ankle.externalMoment", 1, -20.0), OK);
+    let inertia = f.get_real("foot.inertia");
+    for k in 0..20 {
+        assert_eq!(f.do_step(k as f64 * 5e-3, 5e-3), OK, "{}", f.last_message());
+    }
+    let t: f64 = 0.1;
+    let theta = 0.5 * t * t / (2.0 * inertia) - 20.0 * t.powi(3) / (6.0 * inertia);
+    let omega = 0.5 * t / inertia - 20.0 * t * t / (2.0 * inertia);
+    let (a, w) = (
+        f.get_real("ankle.angle"),
+        f.get_real("ankle.angularVelocity"),
+    );
+    assert!(
+        (a - theta).abs() < 1e-9 * theta.abs().max(1.0),
+        "theta {a} vs {theta}"
+    );
+    assert!(
+        (w - omega).abs() < 1e-9 * omega.abs().max(1.0),
+        "omega {w} vs {omega}"
+    );
+    assert!((f.get_real("ankle.externalMoment") - (0.5 - 20.0 * t)).abs() < 1e-12);
+    assert_eq!(f.get_real("ankle.moment"), 0.0);
+}
