@@ -26,6 +26,7 @@ compared with the FMU's own forward dynamics.
 
     .venv/bin/python examples/mujoco_foot.py                    # 10, 1, 0.1 ms
     .venv/bin/python examples/mujoco_foot.py --steps 1e-3 --stop-time 0.05
+    .venv/bin/python examples/mujoco_foot.py --steps 1e-2 5e-3 2e-3 1e-3 5e-4 2e-4 1e-4 5e-5
 
 Writes out/mujoco_foot.png and prints the table of max angle differences.
 """
@@ -128,12 +129,12 @@ def cosimulate(fmu, step: float, stop_time: float, excitations=CASE2, tolerance=
     return np.array(rows)
 
 
-def compare(fmu, steps, stop_time: float):
+def compare(fmu, steps, stop_time: float, use_acceleration: bool = True):
     """For each communication step: the coupled run, the FMU's own forward
     dynamics at the same step, and the max angle difference in degrees."""
     results = []
     for h in steps:
-        co = cosimulate(fmu, h, stop_time)
+        co = cosimulate(fmu, h, stop_time, use_acceleration=use_acceleration)
         fd = forward_dynamics(fmu, h, stop_time)
         diff = np.degrees(np.max(np.abs(co[:, 1] - fd[:, 1])))
         results.append({"step": h, "cosim": co, "forward": fd, "max_diff_deg": diff})
@@ -154,7 +155,11 @@ def plot(results, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 7), constrained_layout=True)
+    fig = plt.figure(figsize=(8, 10), constrained_layout=True)
+    grid = fig.add_gridspec(3, 1)
+    axes = [fig.add_subplot(grid[0])]
+    axes.append(fig.add_subplot(grid[1], sharex=axes[0]))
+    conv = fig.add_subplot(grid[2])
     ref = results[-1]["forward"]
     axes[0].plot(ref[:, 0], np.degrees(ref[:, 1]), color="black", linewidth=2.5, alpha=0.4,
                  label="FMU forward dynamics (jointMode 1)")
@@ -170,8 +175,16 @@ def plot(results, path: Path) -> None:
     axes[1].set_ylabel("|MuJoCo - FMU forward dynamics| [deg]")
     axes[1].set_xlabel("time [s]")
     axes[1].legend(loc="best", fontsize="small")
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
+    h = np.array([r["step"] for r in results]) * 1e3
+    e = np.array([r["max_diff_deg"] for r in results])
+    conv.loglog(h, e, "o-", label="max angle difference over the run")
+    if len(h) > 1:
+        conv.loglog(h, e[-1] * h / h[-1], "k--", linewidth=0.8, label="first order")
+    conv.set_xlabel("communication step H [ms]")
+    conv.set_ylabel("max |difference| [deg]")
+    conv.legend(loc="best", fontsize="small")
+    for ax in (*axes, conv):
+        ax.grid(True, alpha=0.3, which="both")
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
@@ -184,12 +197,16 @@ def main(argv: list[str] | None = None) -> int:
                         help="communication steps [s] (default: 1e-2 1e-3 1e-4)")
     parser.add_argument("--stop-time", type=float, default=0.2)
     parser.add_argument("--out", type=Path, default=ROOT / "out")
+    parser.add_argument("--no-acceleration", action="store_true",
+                        help="do not pass the foot's acceleration as the derivative of angularVelocityIn "
+                             "(the angle is then linear within a step)")
     parser.add_argument("--no-plot", action="store_true")
     args = parser.parse_args(argv)
     if not args.fmu.is_file():
         print(f"mujoco_foot: error: no FMU at {args.fmu} (run: cargo run -p fmu-pack --release)", file=sys.stderr)
         return 1
-    results = compare(args.fmu, sorted(args.steps, reverse=True), args.stop_time)
+    results = compare(args.fmu, sorted(args.steps, reverse=True), args.stop_time,
+                      use_acceleration=not args.no_acceleration)
     print(f"case 2, {args.stop_time} s: max |theta_MuJoCo+FMU - theta_FMU forward dynamics|")
     print("| communication step | max angle difference [deg] |")
     print("|---|---|")
