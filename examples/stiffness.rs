@@ -59,5 +59,7 @@ fn main() {
     scan("case 1", ModelParams::default(), true, |t| {
         [if t < 0.05 { 0.01 } else { 1.0 }, 0.01, 0.01, 0.01]
     });
-    scan("case 2", ModelParams::default(), false, |_| [0.02, 0.02, 0.02, 1.0]);
+    scan("case 2", ModelParams::default(), false, |_| {
+        [0.02, 0.02, 0.02, 1.0]
+    });
 }

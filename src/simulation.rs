@@ -40,6 +40,8 @@ pub enum InitError {
     Param(ParamError),
     /// No initial fiber length satisfies the muscle's equilibrium.
     NoEquilibrium { muscle: String },
+    /// The parameters give a non-finite initial state or output.
+    NotFinite,
 }
 
 impl std::fmt::Display for InitError {
@@ -49,6 +51,10 @@ impl std::fmt::Display for InitError {
             InitError::NoEquilibrium { muscle } => write!(
                 f,
                 "{muscle}: the fiber-tendon equilibrium iteration did not converge at the initial angle"
+            ),
+            InitError::NotFinite => write!(
+                f,
+                "the parameters give a non-finite initial state or output (a parameter far outside its physical range); refused"
             ),
         }
     }
@@ -254,6 +260,12 @@ impl Simulation {
         self.t = start_time;
         self.system.inputs.t_ref = start_time;
         self.outputs.update(&self.system, &self.y);
+        // Parameters can each pass their checks and still be far outside any
+        // physical range together (a ratio of 1e16, a coefficient of 1e300);
+        // a non-finite start is refused rather than handed to the integrator.
+        if !(self.y.iter().all(|x| x.is_finite()) && self.outputs.all_finite()) {
+            return Err(InitError::NotFinite);
+        }
         Ok(starts)
     }
 

@@ -139,7 +139,13 @@ pub fn lib() -> &'static Fmi2Binding {
     LIB.get_or_init(|| {
         install_logger();
         // SAFETY: loading the FMU's library, whose initializers are Rust's.
-        unsafe { Fmi2Binding::new(library_path()) }.expect("load ankle.so")
+        let path = library_path();
+        let lib = unsafe { Fmi2Binding::new(&path) }.expect("load ankle.so");
+        // A copy extracted from $ANKLE_FMU stays mapped; its folder can go.
+        if std::env::var_os("ANKLE_SO").is_none() && std::env::var_os("ANKLE_FMU").is_some() {
+            let _ = std::fs::remove_dir_all(path.parent().unwrap());
+        }
+        lib
     })
 }
 

@@ -357,12 +357,6 @@ def test_meaningless_parameter_is_refused_at_exit_initialization(md, vr, open_sl
     fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=STEP)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="FMU bug (issue 3): extreme but finite parameters give a non-finite initial state that "
-    "fmi2GetReal reports with fmi2OK in initialization mode and fmi2ExitInitializationMode accepts; "
-    "fix: refuse a non-finite initial state in Simulation::initialize (see docs/robustness.md)",
-)
 @pytest.mark.parametrize(
     "integers, name, value, excitation",
     [
