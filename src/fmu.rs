@@ -164,7 +164,7 @@ impl CoSimModel for AnkleFmu {
     }
 
     fn deserialize(bytes: &[u8]) -> Result<Self, String> {
-        let m: AnkleFmu = encoding()
+        let mut m: AnkleFmu = encoding()
             .deserialize(bytes)
             .map_err(|e| format!("serialized model state is malformed: {e}"))?;
         let keys: Vec<&str> = m
@@ -180,6 +180,7 @@ impl CoSimModel for AnkleFmu {
                 variables::MUSCLE_KEYS
             ));
         }
+        m.sim.refresh_derived();
         if !m.sim.is_consistent() || !m.start_time.is_finite() {
             return Err("serialized model state is inconsistent (sizes or values)".into());
         }

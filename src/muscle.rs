@@ -95,7 +95,21 @@ pub fn musculotendon<S: Scalar>(
     lm: S,
     theta: S,
 ) -> MuscleState<S> {
-    let geo = FiberGeometry::of(p);
+    musculotendon_with(p, &FiberGeometry::of(p), k, range, a, lm, theta)
+}
+
+/// [`musculotendon`] with the muscle's fiber geometry computed beforehand
+/// (the simulation keeps it, sparing a sine per evaluation).
+#[allow(clippy::too_many_arguments)]
+pub fn musculotendon_with<S: Scalar>(
+    p: &MuscleParams,
+    geo: &FiberGeometry,
+    k: &MuscleConstants,
+    range: &AngleRange,
+    a: S,
+    lm: S,
+    theta: S,
+) -> MuscleState<S> {
     let f0 = p.max_isometric_force;
     let l0 = p.optimal_fiber_length;
     let lts = p.tendon_slack_length;
@@ -162,7 +176,20 @@ pub fn fiber_length_controlled<S: Scalar>(
     theta: S,
     omega: S,
 ) -> MuscleState<S> {
-    let geo = FiberGeometry::of(p);
+    fiber_length_controlled_with(p, &FiberGeometry::of(p), k, range, a, theta, omega)
+}
+
+/// [`fiber_length_controlled`] with the fiber geometry computed beforehand.
+#[allow(clippy::too_many_arguments)]
+pub fn fiber_length_controlled_with<S: Scalar>(
+    p: &MuscleParams,
+    geo: &FiberGeometry,
+    k: &MuscleConstants,
+    range: &AngleRange,
+    a: S,
+    theta: S,
+    omega: S,
+) -> MuscleState<S> {
     let f0 = p.max_isometric_force;
     let l0 = p.optimal_fiber_length;
     let lts = p.tendon_slack_length;

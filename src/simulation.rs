@@ -111,7 +111,8 @@ impl Simulation {
         &self.system.params
     }
 
-    /// The parameters, for changing them before [`Simulation::initialize`].
+    /// The parameters, for changing them before [`Simulation::initialize`]
+    /// (changes take effect there).
     pub fn params_mut(&mut self) -> &mut ModelParams {
         &mut self.system.params
     }
@@ -236,6 +237,7 @@ impl Simulation {
     /// Returns the way each muscle's fiber started.
     pub fn initialize(&mut self, start_time: f64) -> Result<Vec<FiberStart>, InitError> {
         self.system.params.validate().map_err(InitError::Param)?;
+        self.system.refresh_derived();
         let (y, starts) = if self.system.forward_dynamics() {
             initial_state(&self.system.params, &self.system.inputs.excitation)
         } else {
@@ -346,6 +348,12 @@ impl Simulation {
     /// Whether the simulation is in fiber-length-controlled mode.
     pub fn control_mode(&self) -> ControlMode {
         self.system.params.control_mode
+    }
+
+    /// Recomputes what the system derives from the parameters (after
+    /// deserializing, where derived data is not stored).
+    pub fn refresh_derived(&mut self) {
+        self.system.refresh_derived();
     }
 
     /// Whether sizes agree with the number of muscles and the state is

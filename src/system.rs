@@ -15,7 +15,9 @@
 use crate::activation::{activation_rate, activation_rate_du};
 use crate::arrow::{muscle_offset, ArrowJacobian};
 use crate::joint::angular_acceleration;
-use crate::muscle::{fiber_length_controlled, musculotendon, Guards, MuscleState};
+use crate::muscle::{
+    fiber_length_controlled_with, musculotendon_with, FiberGeometry, Guards, MuscleState,
+};
 use crate::params::{ControlMode, JointMode, ModelParams, MuscleModel};
 use crate::scalar::Scalar;
 use crate::scalar::{direction, gradient, seed, MuscleDual};
@@ -156,6 +158,10 @@ pub struct AnkleSystem {
     pub inputs: Inputs,
     pub observed: Observed,
     jacobian: ArrowJacobian,
+    /// Each muscle's fiber geometry (thickness, LMmin), derived from
+    /// `params` by [`AnkleSystem::refresh_derived`]; not serialized.
+    #[serde(skip)]
+    geometry: Vec<FiberGeometry>,
 }
 
 impl AnkleSystem {
@@ -168,8 +174,15 @@ impl AnkleSystem {
                 left_angle_range: false,
             },
             jacobian: ArrowJacobian::new(n),
+            geometry: params.muscles.iter().map(FiberGeometry::of).collect(),
             params,
         }
+    }
+
+    /// Recomputes what is derived from the parameters; call after changing
+    /// them (the simulation does at initialization and after deserializing).
+    pub fn refresh_derived(&mut self) {
+        self.geometry = self.params.muscles.iter().map(FiberGeometry::of).collect();
     }
 
     /// Whether the per-muscle sizes agree.
@@ -178,6 +191,7 @@ impl AnkleSystem {
         self.inputs.is_consistent(n)
             && self.observed.guards.len() == n
             && self.jacobian.muscle_count() == n
+            && self.geometry.len() == n
     }
 
     /// Number of states.
@@ -193,12 +207,24 @@ impl AnkleSystem {
         let p = &self.params;
         let m = &p.muscles[i];
         match (p.muscle_model, p.control_mode) {
-            (MuscleModel::Thesis, ControlMode::Musculotendon) => {
-                musculotendon(m, &p.constants, &p.angle_range, a, lm, theta)
-            }
-            (MuscleModel::Thesis, ControlMode::FiberLength) => {
-                fiber_length_controlled(m, &p.constants, &p.angle_range, a, theta, omega)
-            }
+            (MuscleModel::Thesis, ControlMode::Musculotendon) => musculotendon_with(
+                m,
+                &self.geometry[i],
+                &p.constants,
+                &p.angle_range,
+                a,
+                lm,
+                theta,
+            ),
+            (MuscleModel::Thesis, ControlMode::FiberLength) => fiber_length_controlled_with(
+                m,
+                &self.geometry[i],
+                &p.constants,
+                &p.angle_range,
+                a,
+                theta,
+                omega,
+            ),
             // Thelen2003 has no rigid-tendon form; validation refuses that
             // combination before a simulation starts.
             (MuscleModel::Thelen2003, _) => {
