@@ -337,6 +337,9 @@ impl Fmu {
 impl Drop for Fmu {
     fn drop(&mut self) {
         unsafe { lib().fmi2FreeInstance(self.c) };
+        // Forget this instance's messages, so long randomized runs do not
+        // scan an ever-growing log.
+        MESSAGES.lock().unwrap().retain(|m| m.instance != self.name);
     }
 }
 
