@@ -5,6 +5,8 @@
 //!
 //!     cargo bench --bench fmu            # all tables
 //!     cargo bench --bench fmu -- quick   # fewer repetitions
+//!     cargo bench --bench fmu -- throughput   # only the threads table
+//!     cargo bench --bench fmu -- profile      # case 2 only, for a profiler
 //!
 //! Work counters (steps, rejections, evaluations) come from running the same
 //! scenario on `ankle::simulation::Simulation`, which is what the FMU runs
@@ -92,6 +94,18 @@ fn vr(name: &str) -> u32 {
 /// counted inside fmi2DoStep, the number of DoStep calls, and the angle at
 /// every communication point.
 fn run_fmu(case: Case, h: f64, tol: f64, stop: f64, record: bool) -> (f64, u64, u64, Vec<f64>) {
+    run_fmu_counting(case, h, tol, stop, record, true)
+}
+
+/// [`run_fmu`]; `count` off leaves the shared counters alone (threads).
+fn run_fmu_counting(
+    case: Case,
+    h: f64,
+    tol: f64,
+    stop: f64,
+    record: bool,
+    count: bool,
+) -> (f64, u64, u64, Vec<f64>) {
     let cb = fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
@@ -143,11 +157,16 @@ fn run_fmu(case: Case, h: f64, tol: f64, stop: f64, record: bool) -> (f64, u64, 
             let t = k as f64 * h;
             let u = excitation(case, t, k);
             fmi2SetReal(c, exc.as_ptr(), 4, u.as_ptr());
-            let before = ALLOCS.load(Ordering::Relaxed);
-            COUNTING.store(true, Ordering::Relaxed);
-            let s = fmi2DoStep(c, t, h, 1);
-            COUNTING.store(false, Ordering::Relaxed);
-            allocs += ALLOCS.load(Ordering::Relaxed) - before;
+            let s = if count {
+                let before = ALLOCS.load(Ordering::Relaxed);
+                COUNTING.store(true, Ordering::Relaxed);
+                let s = fmi2DoStep(c, t, h, 1);
+                COUNTING.store(false, Ordering::Relaxed);
+                allocs += ALLOCS.load(Ordering::Relaxed) - before;
+                s
+            } else {
+                fmi2DoStep(c, t, h, 1)
+            };
             assert!(s <= fmi2Status_fmi2Warning, "step failed at {t}");
             fmi2GetReal(c, outs.as_ptr(), outs.len(), values.as_mut_ptr());
             if record {
@@ -195,9 +214,18 @@ fn repetitions(quick: bool, h: f64, stop: f64) -> usize {
 
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
+    if std::env::args().any(|a| a == "throughput") {
+        throughput(quick);
+        return;
+    }
     if std::env::args().any(|a| a == "profile") {
-        // For a profiler (callgrind, perf): case 2, 1 ms, 1e-6, 20 runs.
-        for _ in 0..20 {
+        // For a profiler (callgrind, perf): case 2, 1 ms, 1e-6, 20 runs
+        // (ANKLE_BENCH_RUNS overrides).
+        let runs = std::env::var("ANKLE_BENCH_RUNS")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(20);
+        for _ in 0..runs {
             run_fmu(Case::Two, 1e-3, 1e-6, 0.2, false);
         }
         return;
@@ -290,17 +318,22 @@ fn throughput(quick: bool) {
     println!("|---|---|---|---|---|");
     let mut base = 0.0;
     for threads in [1usize, 2] {
-        let start = Instant::now();
-        std::thread::scope(|s| {
-            for _ in 0..threads {
-                s.spawn(|| {
-                    for _ in 0..per_thread {
-                        run_fmu(Case::Two, 1e-3, 1e-6, 0.2, false);
+        // Best of 5 rounds (each round runs `per_thread` instances per thread).
+        let wall = (0..5)
+            .map(|_| {
+                let start = Instant::now();
+                std::thread::scope(|s| {
+                    for _ in 0..threads {
+                        s.spawn(|| {
+                            for _ in 0..per_thread {
+                                run_fmu_counting(Case::Two, 1e-3, 1e-6, 0.2, false, false);
+                            }
+                        });
                     }
                 });
-            }
-        });
-        let wall = start.elapsed().as_secs_f64();
+                start.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min);
         let rate = (threads * per_thread) as f64 / wall;
         if threads == 1 {
             base = rate;
