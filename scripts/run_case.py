@@ -60,18 +60,19 @@ def constant_input(excitations: dict[str, float], stop_time: float = STOP_TIME):
 
 def read_input(case: int):
     """The fmpy input signal (structured array) of a case: its CSV file, and
-    ankle.externalMoment = 0 unless the file has that column."""
+    zeros for the inputs the reference scenarios do not drive
+    (ankle.externalMoment; ankle.angleIn and ankle.angularVelocityIn, which
+    only prescribedKinematics reads) unless the file has those columns."""
     import numpy as np
     from fmpy.util import read_csv
     from numpy.lib import recfunctions
 
     signal = read_csv(str(CASES[case]["input"]))
-    if "ankle.externalMoment" not in signal.dtype.names:
-        # No external moment in the reference scenarios; an explicit zero
-        # also keeps fmpy from warning about an input without a signal.
-        signal = recfunctions.append_fields(
-            signal, "ankle.externalMoment", np.zeros(len(signal)), usemask=False
-        )
+    for name in ("ankle.externalMoment", "ankle.angleIn", "ankle.angularVelocityIn"):
+        if name not in signal.dtype.names:
+            # An explicit zero keeps fmpy from warning about an input
+            # without a signal.
+            signal = recfunctions.append_fields(signal, name, np.zeros(len(signal)), usemask=False)
     return signal
 
 
