@@ -26,8 +26,3 @@ pub fn cos_pennation<S: Scalar>(lm: S, h: f64) -> S {
     let s = lm.recip() * h;
     (-(s * s) + 1.0).sqrt()
 }
-
-/// The pennation angle alpha = asin(h/LM) in rad.
-pub fn pennation_angle(lm: f64, h: f64) -> f64 {
-    (h / lm).clamp(-1.0, 1.0).asin()
-}
