@@ -19,15 +19,24 @@ TARGET = ROOT / "target" / "drift-check"
 
 @pytest.fixture()
 def crate(tmp_path):
-    """A copy of the workspace's sources (no target, no venv)."""
+    """A copy of the workspace's sources (no target, no venv), with fresh
+    modification times: the target directory is shared between runs, and a
+    copy carrying the originals' older times could be mistaken by cargo for
+    an earlier copy's unchanged sources (build.rs reruns on a changed
+    modelDescription.xml by time)."""
     dst = tmp_path / "crate"
     dst.mkdir()
     for name in ("Cargo.toml", "Cargo.lock", "build.rs", "modelDescription.xml", "README.md"):
         if (ROOT / name).exists():
-            shutil.copy2(ROOT / name, dst / name)
+            shutil.copy(ROOT / name, dst / name)
     for d in ("src", "fmu-pack", "benches", "tests"):
         if (ROOT / d).exists():
-            shutil.copytree(ROOT / d, dst / d, ignore=shutil.ignore_patterns("__pycache__", "target"))
+            shutil.copytree(
+                ROOT / d,
+                dst / d,
+                ignore=shutil.ignore_patterns("__pycache__", "target"),
+                copy_function=shutil.copy,
+            )
     return dst
 
 
