@@ -9,6 +9,7 @@ use crate::params::ModelParams;
 use crate::simulation::{Simulation, DEFAULT_TOLERANCE};
 use crate::variables::{self, Causality, GlobalVar, Var, VarInfo};
 use bincode::Options;
+use std::cell::RefCell;
 
 /// The encoding of a serialized model state: bincode with fixed-width
 /// integers (f64 as their exact bits) and a size limit, so malformed bytes
@@ -34,6 +35,13 @@ pub struct AnkleFmu {
     sim: Simulation,
     phase: Phase,
     start_time: f64,
+    /// The initialized simulation (or why initialization fails) that the
+    /// current parameters and inputs give, computed on the first output
+    /// read in initialization mode and dropped whenever `sim` or the start
+    /// time changes: reading every output then costs one initialization,
+    /// not one per output.
+    #[serde(skip)]
+    preview: RefCell<Option<Result<Simulation, String>>>,
 }
 
 impl AnkleFmu {
@@ -42,12 +50,19 @@ impl AnkleFmu {
         &self.sim
     }
 
-    /// The simulation that initialization would give now, for reading
-    /// initial outputs in initialization mode.
-    fn initialized_preview(&self) -> Result<Simulation, String> {
-        let mut s = self.sim.clone();
-        s.initialize(self.start_time).map_err(|e| e.to_string())?;
-        Ok(s)
+    /// `var`'s value in the simulation that initialization would give now
+    /// (initial outputs in initialization mode).
+    fn preview_value(&self, var: &VarInfo) -> Result<Value, String> {
+        let mut preview = self.preview.borrow_mut();
+        let initialized = preview.get_or_insert_with(|| {
+            let mut s = self.sim.clone();
+            s.initialize(self.start_time).map_err(|e| e.to_string())?;
+            Ok(s)
+        });
+        match initialized {
+            Ok(s) => Ok(s.get(var.var)),
+            Err(msg) => Err(msg.clone()),
+        }
     }
 }
 
@@ -76,6 +91,7 @@ impl CoSimModel for AnkleFmu {
             sim,
             phase: Phase::Configuring,
             start_time: 0.0,
+            preview: RefCell::new(None),
         }
     }
 
@@ -86,12 +102,13 @@ impl CoSimModel for AnkleFmu {
     fn get(&self, var: &VarInfo) -> Result<Value, String> {
         let needs_state = matches!(var.causality, Causality::Output);
         if needs_state && self.phase == Phase::Configuring {
-            return Ok(self.initialized_preview()?.get(var.var));
+            return self.preview_value(var);
         }
         Ok(self.sim.get(var.var))
     }
 
     fn set(&mut self, var: &VarInfo, value: Value) -> Result<Option<String>, String> {
+        self.preview.take();
         let result = self.sim.set(var.var, value);
         if result.is_ok() && self.phase == Phase::Running && prescribes_kinematics(var) {
             // Direct feedthrough: outputs read next are at the new angle.
@@ -108,12 +125,14 @@ impl CoSimModel for AnkleFmu {
     }
 
     fn set_input_derivative(&mut self, var: &VarInfo, value: f64) -> Result<(), String> {
+        self.preview.take();
         self.sim
             .set_derivative(var.var, value)
             .map_err(|e| format!("derivative refused: {e:?}"))
     }
 
     fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) {
+        self.preview.take();
         self.sim
             .set_tolerance(tolerance.unwrap_or(DEFAULT_TOLERANCE));
         self.start_time = start_time;
@@ -138,6 +157,7 @@ impl CoSimModel for AnkleFmu {
             }
         }
         self.sim = trial;
+        self.preview.take();
         self.phase = Phase::Running;
         log(
             Category::All,

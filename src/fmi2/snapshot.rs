@@ -20,7 +20,7 @@
 //! Bytes that fail any of these checks are refused and change nothing.
 
 use super::model::CoSimModel;
-use super::state::State;
+use super::state::{State, ANY_BUT_FATAL};
 
 /// The first bytes of every serialized state.
 pub const MAGIC: &[u8; 8] = b"ANKLEFMU";
@@ -64,17 +64,11 @@ fn state_code(s: State) -> u8 {
     s as u8
 }
 
+/// The state with code `c`, if a state can be saved in it (any but fatal).
 fn state_from_code(c: u8) -> Option<State> {
-    [
-        State::Instantiated,
-        State::InitializationMode,
-        State::StepComplete,
-        State::StepFailed,
-        State::Terminated,
-        State::Error,
-    ]
-    .into_iter()
-    .find(|s| *s as u8 == c)
+    State::ALL
+        .into_iter()
+        .find(|s| *s as u8 == c && ANY_BUT_FATAL.contains(*s))
 }
 
 impl<M: CoSimModel> Snapshot<M> {
