@@ -210,7 +210,21 @@ impl Model for BlowUp {
 
 // ------------------------------------------------------------------- tests
 
-const METHODS: [Method; 2] = [Method::Rodas4, Method::Rodas5P];
+const METHODS: [Method; 3] = [Method::Rodas4, Method::Rodas5P, Method::Rodas3];
+
+/// The tolerances a method is tested at: 1e-4, 1e-6, 1e-8 and `tightest`.
+/// RODAS3, being of order 3 (and reduced to lower order on the stiff
+/// Prothero-Robinson component), is a method for moderate tolerances: at
+/// 1e-8 it already takes 11 000 steps on these problems where RODAS4 takes
+/// a few hundred, and tighter runs exceed `max_steps`; it is tested down to
+/// 1e-8.
+fn tolerances(method: Method, tightest: f64) -> Vec<f64> {
+    let mut tols = vec![1e-4, 1e-6, 1e-8];
+    if method != Method::Rodas3 {
+        tols.push(tightest);
+    }
+    tols
+}
 
 fn solver_m(method: Method, dim: usize, rtol: f64, atol: f64) -> Rosenbrock {
     let mut set = Settings::new(dim, rtol, atol);
@@ -227,7 +241,7 @@ fn prothero_error_scales_with_tolerance() {
     let y0 = 2.0;
     for method in METHODS {
         let mut errs = Vec::new();
-        for &tol in &[1e-4, 1e-6, 1e-8, 1e-10] {
+        for tol in tolerances(method, 1e-10) {
             let mut sys = Dense::new(p.clone());
             let mut s = solver_m(method, 1, tol, tol);
             let mut y = [y0];
@@ -240,8 +254,11 @@ fn prothero_error_scales_with_tolerance() {
             assert!(err < 10.0 * tol, "{method:?} tol {tol}: err {err}");
             errs.push(err);
         }
-        // Over six decades of tolerance the error falls by at least three.
-        assert!(errs[3] < 1e-3 * errs[0], "{method:?} {errs:?}");
+        // Over four or six decades of tolerance the error falls by at least three.
+        assert!(
+            *errs.last().unwrap() < 1e-3 * errs[0],
+            "{method:?} {errs:?}"
+        );
     }
 }
 
@@ -275,7 +292,7 @@ fn observed_orders<M: Model + Clone>(
 ) -> Vec<f64> {
     let mut errs = Vec::new();
     let ns: &[usize] = match method {
-        Method::Rodas4 => &[10, 20, 40, 80, 160],
+        Method::Rodas4 | Method::Rodas3 => &[10, 20, 40, 80, 160],
         _ => &[5, 10, 20, 40, 80],
     };
     for &nsteps in ns {
@@ -325,6 +342,11 @@ fn check_orders(method: Method, lo: f64, hi: f64) {
 #[test]
 fn fixed_step_convergence_rodas4_is_fourth_order() {
     check_orders(Method::Rodas4, 3.7, 4.4);
+}
+
+#[test]
+fn fixed_step_convergence_rodas3_is_third_order() {
+    check_orders(Method::Rodas3, 2.7, 3.4);
 }
 
 #[test]
@@ -415,7 +437,7 @@ fn van_der_pol_mu_1000_matches_tight_run() {
     print_stats("Rodas5P van der pol mu=1000 t=3000 tol=1e-12 (ref)", &sref);
     println!("  y(3000) = [{:.10e}, {:.10e}]", yref[0], yref[1]);
     for method in METHODS {
-        for &tol in &[1e-4, 1e-6, 1e-8, 1e-11] {
+        for tol in tolerances(method, 1e-11) {
             let (y, s) = run(method, tol);
             let err = (y[0] - yref[0]).abs();
             print_stats(

@@ -1,7 +1,7 @@
 //! Stiff ODE integration.
 //!
 //! The integrator is a linearly implicit one-step Rosenbrock method
-//! ([`rosenbrock::Rosenbrock`], tableau RODAS4 of Hairer & Wanner) with
+//! ([`rosenbrock::Rosenbrock`], tableaus RODAS4, RODAS3, Rodas5P) with
 //! embedded error estimate and adaptive step size. Being a one-step method it
 //! keeps no history between calls, so an FMU can call it once per
 //! communication interval and inputs may jump between calls at no cost.
@@ -28,10 +28,10 @@ pub use rosenbrock::{Method, Rosenbrock, Settings, SolverError, Stats};
 /// block factorizations with small pivots. The solver rescales the stage
 /// right-hand sides accordingly.
 ///
-/// Call order within a step, per the solver: `rhs` at the step start,
-/// `jacobian` at the same point, then `factor` (possibly several times with
-/// different `gamma_h` after rejected steps, reusing the stored Jacobian),
-/// then `solve` once per stage.
+/// Call order within a step, per the solver: `rhs_and_jacobian` at the step
+/// start, then `factor` (possibly several times with different `gamma_h`
+/// after rejected steps, reusing the stored Jacobian), then `rhs` and
+/// `solve` per stage.
 pub trait StiffSystem {
     /// Number of states.
     fn dim(&self) -> usize;
@@ -41,6 +41,15 @@ pub trait StiffSystem {
     /// Evaluate and store (inside self) the Jacobian df/dy at (t, y), and
     /// df/dt into `dfdt` (zeros for autonomous systems).
     fn jacobian(&mut self, t: f64, y: &[f64], dfdt: &mut [f64]);
+    /// [`StiffSystem::rhs`] and [`StiffSystem::jacobian`] at one point: `f`
+    /// into `dydt`, `J` stored, `df/dt` into `dfdt`. The solver calls this at
+    /// the start of every step. A system whose Jacobian pass yields `f` as a
+    /// by-product (forward-mode dual numbers) overrides it to spare the
+    /// separate evaluation; the result must equal the two calls'.
+    fn rhs_and_jacobian(&mut self, t: f64, y: &[f64], dydt: &mut [f64], dfdt: &mut [f64]) {
+        self.rhs(t, y, dydt);
+        self.jacobian(t, y, dfdt);
+    }
     /// Factor `W = I - gamma_h * J` with the stored Jacobian. Return false if
     /// W is singular or not finite.
     fn factor(&mut self, gamma_h: f64) -> bool;

@@ -1,4 +1,4 @@
-//! Adaptive Rosenbrock integrator (RODAS4, optionally Rodas5P) for stiff ODEs.
+//! Adaptive Rosenbrock integrator (RODAS4, RODAS3, Rodas5P) for stiff ODEs.
 //!
 //! # Methods
 //!
@@ -17,7 +17,18 @@
 //! shows on very stiff components (Prothero-Robinson problem); the tests
 //! show the effect on Robertson's problem at tight tolerances.
 //!
-//! Both orders are verified by fixed-step convergence tests in
+//! [`Method::Rodas3`]: the 4-stage, order-3(2), L-stable, stiffly accurate
+//! method of A. Sandu, J. G. Verwer, J. G. Blom, E. J. Spee, G. R.
+//! Carmichael, F. A. Potra, "Benchmarking stiff ODE solvers for atmospheric
+//! chemistry problems II: Rosenbrock solvers", Atmospheric Environment 31
+//! (1997) 3459 (the coefficients as in KPP's `Rosenbrock` integrator,
+//! subroutine `Rodas3`). Its second stage is evaluated at the step's start
+//! (`a_2j = 0`, `alpha_2 = 0`), so a step costs `f` at the start plus two
+//! more evaluations, against five more for RODAS4: the cheaper method where
+//! the step size is bounded by the communication step rather than by the
+//! accuracy (an FMU with short communication steps at moderate tolerances).
+//!
+//! All three orders are verified by fixed-step convergence tests in
 //! `tests/solver_canonical.rs`.
 //!
 //! One step from `(t, y)` with step `h`, stages `i = 1..s`:
@@ -43,6 +54,12 @@
 //! Failed factorizations and non-finite stage values reject the step and
 //! shrink `h` by the factor 0.2. After a rejection the Jacobian and `f(t, y)`
 //! are reused; only `W` is refactored.
+//!
+//! `f` at the start of each step is evaluated together with the Jacobian
+//! ([`StiffSystem::rhs_and_jacobian`]): a system whose Jacobian comes from
+//! forward-mode dual numbers has `f` as the values of that pass for free.
+//! A stage whose argument is the step's start (`a_ij = 0` for all `j`,
+//! `alpha_i = 0`) reuses `f(t, y)` instead of evaluating it again.
 //!
 //! The initial step, when none is known, comes from the heuristic of
 //! Hairer, Nørsett & Wanner, *Solving ODEs I*, Sect. II.4 (`HINIT` in
@@ -72,6 +89,9 @@ pub enum Method {
     /// Rodas5P (Steinebach 2023), order 5(4), 8 stages, L-stable, designed
     /// to avoid the Prothero-Robinson order reduction of RODAS4.
     Rodas5P,
+    /// RODAS3 (Sandu et al. 1997), order 3(2), 4 stages of which 3 need a
+    /// new `f`, L-stable, stiffly accurate.
+    Rodas3,
 }
 
 /// Coefficients of a stiffly accurate Rosenbrock method in transformed form.
@@ -145,6 +165,48 @@ impl Tableau {
             order: 4,
             embedded_order: 3,
         }
+    }
+
+    /// RODAS3, KPP `Rodas3`: `a_31 = a_41 = 2`, `a_43 = 1`; `C_21 = 4`,
+    /// `C_31 = C_41 = 1`, `C_32 = C_42 = -1`, `C_43 = -8/3`; `gamma = 1/2`;
+    /// nodes `(0, 0, 1, 1)`; `d = (1/2, 3/2, 0, 0)`. The new solution
+    /// `M = (2, 0, 1, 1)` is `u_4 + k_4` and the error estimate `E = (0, 0,
+    /// 0, 1)` is `k_4`, the stiffly accurate form this solver assumes.
+    const fn rodas3() -> Self {
+        let mut a = [[0.0; MAX_STAGES]; MAX_STAGES];
+        let mut c = [[0.0; MAX_STAGES]; MAX_STAGES];
+        a[2][0] = 2.0;
+        a[3][0] = 2.0;
+        a[3][2] = 1.0;
+        c[1][0] = 4.0;
+        c[2][0] = 1.0;
+        c[2][1] = -1.0;
+        c[3][0] = 1.0;
+        c[3][1] = -1.0;
+        c[3][2] = -8.0 / 3.0;
+        Self {
+            stages: 4,
+            gamma: 0.5,
+            a,
+            c,
+            alpha: [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+            d: [0.5, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            order: 3,
+            embedded_order: 2,
+        }
+    }
+
+    /// Whether stage `i`'s argument is the step's start `(t, y)`, so that
+    /// `f(t, y)` serves it (stage 1 always; stage 2 of RODAS3).
+    fn stage_at_start(&self, i: usize) -> bool {
+        let mut j = 0;
+        while j < i {
+            if self.a[i][j] != 0.0 {
+                return false;
+            }
+            j += 1;
+        }
+        self.alpha[i] == 0.0
     }
 
     /// Rodas5P: G. Steinebach, "Construction of Rosenbrock-Wanner method
@@ -244,9 +306,11 @@ impl Tableau {
     fn for_method(m: Method) -> &'static Self {
         const RODAS4: Tableau = Tableau::rodas4();
         const RODAS5P: Tableau = Tableau::rodas5p();
+        const RODAS3: Tableau = Tableau::rodas3();
         match m {
             Method::Rodas4 => &RODAS4,
             Method::Rodas5P => &RODAS5P,
+            Method::Rodas3 => &RODAS3,
         }
     }
 }
@@ -395,9 +459,11 @@ pub struct Stats {
     pub accepted: u64,
     /// Rejected steps (error test failed, singular `W`, or non-finite values).
     pub rejected: u64,
-    /// Evaluations of `f` (including those of the initial-step heuristic).
+    /// Evaluations of `f` on their own: stages and the initial-step
+    /// heuristic. `f` at the start of each step comes with the Jacobian
+    /// ([`StiffSystem::rhs_and_jacobian`]) and is counted there.
     pub rhs_evals: u64,
-    /// Jacobian evaluations.
+    /// Jacobian evaluations (each with `f` at the same point).
     pub jacobian_evals: u64,
     /// Factorizations of `W` (attempted).
     pub factorizations: u64,
@@ -405,7 +471,7 @@ pub struct Stats {
     pub linear_solves: u64,
 }
 
-/// Adaptive Rosenbrock integrator (RODAS4 / Rodas5P) with preallocated workspace.
+/// Adaptive Rosenbrock integrator (RODAS4 / RODAS3 / Rodas5P) with preallocated workspace.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Rosenbrock {
     settings: Settings,
@@ -524,8 +590,8 @@ impl Rosenbrock {
     /// error reports ([`SolverError::time_reached`]).
     ///
     /// Domain checks: every stage value and `f` at every stage must be
-    /// finite, and within a call `f(t_new, y_new)` (needed anyway as the next
-    /// step's start) must be finite too, else the step is rejected. For the
+    /// finite, and within a call `f(t_new, y_new)` (evaluated anyway with the
+    /// next step's Jacobian) must be finite too, else the step is rejected. For the
     /// step that ends the call `f(t_end, y)` is not evaluated (the next call
     /// evaluates it, inputs may have changed); if it is non-finite there, the
     /// next call returns [`SolverError::NonFiniteRhs`] without changing `y`.
@@ -559,13 +625,14 @@ impl Rosenbrock {
         }
 
         let mut t = t;
-        // f0 = f(t, y), and J, f_t at (t, y) are evaluated lazily.
-        sys.rhs(t, y, &mut self.f0);
-        self.stats.rhs_evals += 1;
+        // f0 = f(t, y) with J and f_t at (t, y).
+        sys.rhs_and_jacobian(t, y, &mut self.f0, &mut self.dfdt);
+        self.stats.jacobian_evals += 1;
         if !all_finite(&self.f0) {
             return Err(SolverError::NonFiniteRhs { t });
         }
-        let mut jac_valid = false;
+        // Whether f0, J and f_t belong to (t, y).
+        let mut jac_valid = true;
 
         let fixed = self.settings.fixed_step;
         let mut h = match (fixed, self.h_next) {
@@ -595,7 +662,7 @@ impl Rosenbrock {
             let h_step = if last { t_end - t } else { h };
 
             if !jac_valid {
-                sys.jacobian(t, y, &mut self.dfdt);
+                sys.rhs_and_jacobian(t, y, &mut self.f0, &mut self.dfdt);
                 self.stats.jacobian_evals += 1;
                 jac_valid = true;
             }
@@ -610,13 +677,16 @@ impl Rosenbrock {
 
             if err <= 1.0 {
                 if !last {
-                    // f at the new point is the next step's f0; a non-finite
-                    // value there means the step left the domain: reject.
-                    sys.rhs(t_new, &self.y_new, &mut self.fu);
-                    self.stats.rhs_evals += 1;
+                    // f, J and f_t at the new point start the next step; a
+                    // non-finite f there means the step left the domain:
+                    // reject (J and f_t now belong to the new point, so they
+                    // are evaluated again at (t, y)).
+                    sys.rhs_and_jacobian(t_new, &self.y_new, &mut self.fu, &mut self.dfdt);
+                    self.stats.jacobian_evals += 1;
                     if !all_finite(&self.fu) {
                         self.stats.rejected += 1;
                         rejected_last = true;
+                        jac_valid = false;
                         if fixed.is_some() {
                             self.h_next = None;
                             return Err(SolverError::StepSizeTooSmall { t, h });
@@ -629,7 +699,6 @@ impl Rosenbrock {
                 y.copy_from_slice(&self.y_new);
                 t = t_new;
                 self.stats.accepted += 1;
-                jac_valid = false;
 
                 let h_cand = if fixed.is_some() {
                     h
@@ -710,7 +779,7 @@ impl Rosenbrock {
         let s = tab.stages;
         for i in 0..s {
             // Stage argument u_i and f(t + alpha_i h, u_i).
-            if i == 0 {
+            if tab.stage_at_start(i) {
                 fu.copy_from_slice(f0);
             } else {
                 u.copy_from_slice(y);
