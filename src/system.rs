@@ -274,41 +274,21 @@ impl AnkleSystem {
             y[OMEGA],
         )
     }
-}
 
-impl StiffSystem for AnkleSystem {
-    fn dim(&self) -> usize {
-        self.state_dim()
+    /// Records which guards acted in one evaluation of muscle `i`.
+    fn observe(&mut self, i: usize, guards: Guards) {
+        let g = &mut self.observed.guards[i];
+        g.force_velocity_clamped |= guards.force_velocity_clamped;
+        g.fiber_at_min_length |= guards.fiber_at_min_length;
     }
 
-    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
-        let mut moment = 0.0;
-        for i in 0..self.params.muscles.len() {
-            let (ia, il) = (activation_index(i), fiber_length_index(i));
-            if !self.params.muscles[i].enabled {
-                // A disabled muscle is out of the network: frozen, exerting nothing.
-                dydt[ia] = 0.0;
-                dydt[il] = 0.0;
-                continue;
-            }
-            let s = self.muscle_state(i, y);
-            let g = &mut self.observed.guards[i];
-            g.force_velocity_clamped |= s.guards.force_velocity_clamped;
-            g.fiber_at_min_length |= s.guards.fiber_at_min_length;
-            let (u, _) = self.inputs.excitation_at(i, t);
-            dydt[ia] = self.activation_rate(u, y[ia]);
-            dydt[il] = if self.fiber_length_is_state() {
-                s.fiber_velocity
-            } else {
-                0.0
-            };
-            moment += s.moment;
-        }
+    /// theta' and omega' given the muscles' total moment (and records
+    /// whether the angle is outside the fitted range).
+    fn joint_rates(&mut self, t: f64, y: &[f64], moment: f64) -> (f64, f64) {
         if !self.params.angle_range.contains(y[THETA]) {
             self.observed.left_angle_range = true;
         }
-        dydt[THETA] = y[OMEGA];
-        dydt[OMEGA] = if self.forward_dynamics() {
+        let omega_rate = if self.forward_dynamics() {
             angular_acceleration(
                 moment,
                 self.inputs.external_moment_at(t),
@@ -319,9 +299,18 @@ impl StiffSystem for AnkleSystem {
             // integrates it (the angle's quadratic within the step).
             self.inputs.angular_velocity_rate
         };
+        (y[OMEGA], omega_rate)
     }
 
-    fn jacobian(&mut self, t: f64, y: &[f64], dfdt: &mut [f64]) {
+    /// The Jacobian (stored), df/dt into `dfdt` and, when asked, f into
+    /// `dydt`: the values of the same dual-number pass.
+    fn evaluate_jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dfdt: &mut [f64],
+        mut dydt: Option<&mut [f64]>,
+    ) {
         // The inputs are lines in t within a step (input derivatives), so
         // the system is not autonomous: df/dt comes from the excitations'
         // rates through the activation dynamics and, in forward dynamics,
@@ -333,30 +322,47 @@ impl StiffSystem for AnkleSystem {
         if forward {
             dfdt[OMEGA] = self.inputs.external_moment_rate / inertia;
         }
+        let mut moment = 0.0;
         let mut dm_dtheta = 0.0;
         let mut dm_domega = 0.0;
         for i in 0..self.params.muscles.len() {
+            let (ia, il) = (activation_index(i), fiber_length_index(i));
             if !self.params.muscles[i].enabled {
                 self.jacobian
                     .set_muscle(i, Matrix2::zeros(), Matrix2::zeros(), Matrix2::zeros());
+                if let Some(f) = dydt.as_deref_mut() {
+                    f[ia] = 0.0;
+                    f[il] = 0.0;
+                }
                 continue;
             }
             use direction::*;
-            let a = seed(y[activation_index(i)], ACTIVATION);
-            let lm = seed(y[fiber_length_index(i)], FIBER_LENGTH);
-            let theta = seed(y[THETA], ANGLE);
-            let omega = seed(y[OMEGA], ANGULAR_VELOCITY);
-            let s = self.muscle(i, a, lm, theta, omega);
+            let a = seed(y[ia], ACTIVATION);
+            let s = self.muscle(
+                i,
+                a,
+                seed(y[il], FIBER_LENGTH),
+                seed(y[THETA], ANGLE),
+                seed(y[OMEGA], ANGULAR_VELOCITY),
+            );
+            let moment_i = s.moment;
             let rate_lm = if self.fiber_length_is_state() {
                 s.fiber_velocity
             } else {
                 MuscleDual::from(0.0)
             };
+            self.observe(i, s.guards);
             let (u, du_dt) = self.inputs.excitation_at(i, t);
-            dfdt[activation_index(i)] = self.activation_rate_du(u, y[activation_index(i)]) * du_dt;
-            let da = gradient(&self.activation_rate(u, a));
+            dfdt[ia] = self.activation_rate_du(u, y[ia]) * du_dt;
+            let rate_a = self.activation_rate(u, a);
+            if let Some(f) = dydt.as_deref_mut() {
+                f[ia] = rate_a.re;
+                f[il] = rate_lm.re;
+            }
+            moment += moment_i.re;
+            let da = gradient(&rate_a);
             let dl = gradient(&rate_lm);
-            let dm = gradient(&s.moment);
+            let dm = gradient(&moment_i);
             let jmm = Matrix2::new(da[ACTIVATION], 0.0, dl[ACTIVATION], dl[FIBER_LENGTH]);
             let jmj = Matrix2::new(0.0, 0.0, dl[ANGLE], dl[ANGULAR_VELOCITY]);
             if !forward {
@@ -380,6 +386,47 @@ impl StiffSystem for AnkleSystem {
             dm_dtheta / inertia,
             dm_domega / inertia,
         ));
+        if let Some(f) = dydt {
+            (f[THETA], f[OMEGA]) = self.joint_rates(t, y, moment);
+        }
+    }
+}
+
+impl StiffSystem for AnkleSystem {
+    fn dim(&self) -> usize {
+        self.state_dim()
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let mut moment = 0.0;
+        for i in 0..self.params.muscles.len() {
+            let (ia, il) = (activation_index(i), fiber_length_index(i));
+            if !self.params.muscles[i].enabled {
+                // A disabled muscle is out of the network: frozen, exerting nothing.
+                dydt[ia] = 0.0;
+                dydt[il] = 0.0;
+                continue;
+            }
+            let s = self.muscle_state(i, y);
+            self.observe(i, s.guards);
+            let (u, _) = self.inputs.excitation_at(i, t);
+            dydt[ia] = self.activation_rate(u, y[ia]);
+            dydt[il] = if self.fiber_length_is_state() {
+                s.fiber_velocity
+            } else {
+                0.0
+            };
+            moment += s.moment;
+        }
+        (dydt[THETA], dydt[OMEGA]) = self.joint_rates(t, y, moment);
+    }
+
+    fn jacobian(&mut self, t: f64, y: &[f64], dfdt: &mut [f64]) {
+        self.evaluate_jacobian(t, y, dfdt, None);
+    }
+
+    fn rhs_and_jacobian(&mut self, t: f64, y: &[f64], dydt: &mut [f64], dfdt: &mut [f64]) {
+        self.evaluate_jacobian(t, y, dfdt, Some(dydt));
     }
 
     fn factor(&mut self, gamma_h: f64) -> bool {

@@ -73,6 +73,43 @@ fn exact_jacobian_matches_finite_differences() {
 }
 
 #[test]
+fn rhs_from_the_jacobian_pass_equals_the_rhs() {
+    // The solver takes f at the start of each step from the dual-number
+    // Jacobian pass (`rhs_and_jacobian`); it must be f, and the Jacobian the
+    // one `jacobian` stores.
+    for mode in [ControlMode::Musculotendon, ControlMode::FiberLength] {
+        let (mut s, y0) = system(mode, [0.02, 0.3, 0.02, 1.0]);
+        s.inputs.excitation_rate = vec![0.5, -1.0, 0.0, 2.0];
+        s.inputs.external_moment = 3.0;
+        s.inputs.external_moment_rate = -4.0;
+        for y in [y0.clone(), perturbed(&y0)] {
+            let n = y.len();
+            let (mut f, mut f_joint) = (vec![0.0; n], vec![0.0; n]);
+            let (mut dfdt, mut dfdt_joint) = (vec![0.0; n], vec![0.0; n]);
+            s.rhs(0.01, &y, &mut f);
+            s.jacobian(0.01, &y, &mut dfdt);
+            let j = s.dense_jacobian();
+            s.rhs_and_jacobian(0.01, &y, &mut f_joint, &mut dfdt_joint);
+            for r in 0..n {
+                // Equal up to rounding: the dual pass forms the same
+                // expressions, but its divisions may round differently. At
+                // rest a fiber velocity is rounding noise around 0, so the
+                // scale is at least 1 (1/s, m/s, rad/s²).
+                let scale = f[r].abs().max(1.0);
+                assert!(
+                    (f[r] - f_joint[r]).abs() <= 4.0 * f64::EPSILON * scale,
+                    "{mode:?} f[{r}]: rhs {} but the Jacobian pass gives {}",
+                    f[r],
+                    f_joint[r]
+                );
+            }
+            assert_eq!(dfdt, dfdt_joint);
+            assert_eq!(j, s.dense_jacobian());
+        }
+    }
+}
+
+#[test]
 fn arrow_solve_equals_dense_solve() {
     let (mut s, y0) = system(ControlMode::Musculotendon, [0.3, 0.5, 0.7, 0.9]);
     let y = perturbed(&y0);
