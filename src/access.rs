@@ -64,6 +64,7 @@ fn integer(v: Value) -> Result<i32, SetError> {
 
 impl Simulation {
     /// The value of `var`. Outputs are those of the current time.
+    #[inline]
     pub fn get(&self, var: Var) -> Value {
         use Value::*;
         let p = self.params();

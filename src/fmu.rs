@@ -50,6 +50,16 @@ impl AnkleFmu {
         &self.sim
     }
 
+    /// Drops the preview (the values it was computed from changed). Checks
+    /// first: taking the empty cell would still move a whole `Simulation`'s
+    /// worth of bytes, on every fmi2SetReal while stepping.
+    fn forget_preview(&mut self) {
+        let preview = self.preview.get_mut();
+        if preview.is_some() {
+            *preview = None;
+        }
+    }
+
     /// `var`'s value in the simulation that initialization would give now
     /// (initial outputs in initialization mode).
     fn preview_value(&self, var: &VarInfo) -> Result<Value, String> {
@@ -95,10 +105,12 @@ impl CoSimModel for AnkleFmu {
         }
     }
 
+    #[inline]
     fn variable(vr: u32) -> Option<&'static VarInfo> {
         variables::lookup(vr)
     }
 
+    #[inline]
     fn get(&self, var: &VarInfo) -> Result<Value, String> {
         let needs_state = matches!(var.causality, Causality::Output);
         if needs_state && self.phase == Phase::Configuring {
@@ -108,7 +120,7 @@ impl CoSimModel for AnkleFmu {
     }
 
     fn set(&mut self, var: &VarInfo, value: Value) -> Result<Option<String>, String> {
-        self.preview.take();
+        self.forget_preview();
         let result = self.sim.set(var.var, value);
         if result.is_ok() && self.phase == Phase::Running && prescribes_kinematics(var) {
             // Direct feedthrough: outputs read next are at the new angle.
@@ -125,14 +137,14 @@ impl CoSimModel for AnkleFmu {
     }
 
     fn set_input_derivative(&mut self, var: &VarInfo, value: f64) -> Result<(), String> {
-        self.preview.take();
+        self.forget_preview();
         self.sim
             .set_derivative(var.var, value)
             .map_err(|e| format!("derivative refused: {e:?}"))
     }
 
     fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) {
-        self.preview.take();
+        self.forget_preview();
         self.sim
             .set_tolerance(tolerance.unwrap_or(DEFAULT_TOLERANCE));
         self.start_time = start_time;
@@ -157,7 +169,7 @@ impl CoSimModel for AnkleFmu {
             }
         }
         self.sim = trial;
-        self.preview.take();
+        self.forget_preview();
         self.phase = Phase::Running;
         log(
             Category::All,

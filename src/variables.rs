@@ -76,6 +76,7 @@ impl VarInfo {
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 
 /// The variable with value reference `vr`.
+#[inline]
 pub fn lookup(vr: u32) -> Option<&'static VarInfo> {
     match VR_INDEX.get(vr as usize) {
         Some(&i) if i > 0 => Some(&VARIABLES[i as usize - 1]),

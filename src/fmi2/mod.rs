@@ -118,6 +118,7 @@ fn type_name(t: VarType) -> &'static str {
 }
 
 /// Looks up `vr` and checks that it is of type `ty`.
+#[inline]
 fn variable<M: CoSimModel>(
     inst: &Instance<M>,
     function: &str,
@@ -125,26 +126,42 @@ fn variable<M: CoSimModel>(
     ty: VarType,
 ) -> Option<&'static VarInfo> {
     match M::variable(vr) {
-        None => {
-            inst.error(function, &format!("unknown value reference {vr}"));
+        Some(v) if v.ty == ty => Some(v),
+        found => {
+            refuse_variable(inst, function, vr, ty, found);
             None
         }
-        Some(v) if v.ty != ty => {
-            inst.error(
-                function,
-                &format!(
-                    "{} (value reference {vr}) is a {}, not a {}",
-                    v.name,
-                    type_name(v.ty),
-                    type_name(ty)
-                ),
-            );
-            None
-        }
-        Some(v) => Some(v),
     }
 }
 
+/// The message for [`variable`]'s refusals, kept out of its inlined fast path.
+#[cold]
+#[inline(never)]
+fn refuse_variable<M: CoSimModel>(
+    inst: &Instance<M>,
+    function: &str,
+    vr: u32,
+    ty: VarType,
+    found: Option<&'static VarInfo>,
+) {
+    match found {
+        None => inst.error(function, &format!("unknown value reference {vr}")),
+        Some(v) => inst.error(
+            function,
+            &format!(
+                "{} (value reference {vr}) is a {}, not a {}",
+                v.name,
+                type_name(v.ty),
+                type_name(ty)
+            ),
+        ),
+    }
+}
+
+// `convert` is a generic closure, not a function pointer, so that the
+// per-value path inlines into one loop (fmi2GetReal of every output after
+// every step is a fifth of an importer's cost otherwise).
+#[allow(clippy::too_many_arguments)]
 fn get_values<M: CoSimModel, T>(
     c: fmi2Component,
     function: &str,
@@ -152,7 +169,7 @@ fn get_values<M: CoSimModel, T>(
     nvr: usize,
     value: *mut T,
     ty: VarType,
-    convert: fn(Value) -> Option<T>,
+    convert: impl Fn(Value) -> Option<T>,
 ) -> fmi2Status {
     with_instance::<M>(c, function, |inst| {
         let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(value, nvr)) else {
@@ -163,7 +180,7 @@ fn get_values<M: CoSimModel, T>(
             let Some(var) = variable(inst, function, r, ty) else {
                 return ERROR;
             };
-            match inst.model.get(var).map(convert) {
+            match inst.model.get(var).map(&convert) {
                 Ok(Some(x)) => out[k] = x,
                 Ok(None) => {
                     inst.error(function, &format!("{}: value of unexpected type", var.name));
