@@ -346,6 +346,38 @@ fn throughput(quick: bool) {
             rate / base
         );
     }
+    // What the machine itself allows at this moment: the same two-thread
+    // speed-up for a kernel that touches no memory (a chain of exp, ln and
+    // divisions, like the model's right-hand side). On a VM whose vCPUs share
+    // a physical core or a busy host, this falls below 2 too.
+    let n = if quick { 2_000_000 } else { 10_000_000 };
+    let kernel = move || {
+        let (mut x, mut acc) = (0.1f64, 0.0);
+        for _ in 0..n {
+            x = std::hint::black_box((x.exp() - 0.5).ln().abs() * 0.5 + 0.1);
+            acc += x / (1.0 + x);
+        }
+        acc
+    };
+    let mut rates = [0.0; 2];
+    for (k, threads) in [1usize, 2].into_iter().enumerate() {
+        let wall = (0..5)
+            .map(|_| {
+                let start = Instant::now();
+                std::thread::scope(|s| {
+                    for _ in 0..threads {
+                        s.spawn(|| std::hint::black_box(kernel()));
+                    }
+                });
+                start.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min);
+        rates[k] = threads as f64 / wall;
+    }
+    println!(
+        "| reference: arithmetic kernel, no memory | | | | {:.2} |",
+        rates[1] / rates[0]
+    );
 }
 
 /// Cost against simulated duration (case 2, 1 ms, 1e-6).
