@@ -116,19 +116,23 @@ impl ArrowJacobian {
 
     /// Solves W·x = b in place with the last factorization.
     pub fn solve(&self, b: &mut [f64]) {
+        // Forward: z_m = W_mm⁻¹·b_m (kept in b's muscle slots), and the
+        // joint's right-hand side reduced by every W_jm·z_m.
         let mut bj = Vector2::new(b[0], b[1]);
         for (i, m) in self.muscles.iter().enumerate() {
             let k = muscle_offset(i);
-            let bm = Vector2::new(b[k], b[k + 1]);
-            bj -= m.wjm * (m.wmm_inv * bm);
+            let z = m.wmm_inv * Vector2::new(b[k], b[k + 1]);
+            bj -= m.wjm * z;
+            b[k] = z[0];
+            b[k + 1] = z[1];
         }
+        // The joint, then back: x_m = z_m - W_mm⁻¹·W_mj·x_j.
         let xj = self.schur_inv * bj;
         b[0] = xj[0];
         b[1] = xj[1];
         for (i, m) in self.muscles.iter().enumerate() {
             let k = muscle_offset(i);
-            let bm = Vector2::new(b[k], b[k + 1]);
-            let xm = m.wmm_inv * bm - m.g * xj;
+            let xm = Vector2::new(b[k], b[k + 1]) - m.g * xj;
             b[k] = xm[0];
             b[k + 1] = xm[1];
         }

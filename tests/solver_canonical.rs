@@ -172,6 +172,30 @@ impl Model for VanDerPol {
     }
 }
 
+/// Five uncoupled copies of Van der Pol: ten states, the size the solver
+/// compiles a fixed-length step for (the ankle's).
+#[derive(Clone, Debug)]
+struct FiveVanDerPol {
+    mu: f64,
+}
+impl Model for FiveVanDerPol {
+    const DIM: usize = 10;
+    fn f(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        for c in 0..5 {
+            VanDerPol { mu: self.mu }.f(t, &y[2 * c..2 * c + 2], &mut dy[2 * c..2 * c + 2]);
+        }
+    }
+    fn jac(&mut self, _t: f64, y: &[f64], j: &mut DMatrix<f64>, _dfdt: &mut [f64]) {
+        j.fill(0.0);
+        for c in 0..5 {
+            let (a, b) = (2 * c, 2 * c + 1);
+            j[(a, b)] = 1.0;
+            j[(b, a)] = -2.0 * self.mu * y[a] * y[b] - 1.0;
+            j[(b, b)] = self.mu * (1.0 - y[a] * y[a]);
+        }
+    }
+}
+
 /// `y' = lambda (1 - y)`, defined only for `y <= 1`: returns NaN above.
 /// Large steps overshoot in the stages (a21 = 1.544), so the solver must
 /// reject and shrink.
@@ -609,4 +633,42 @@ fn invalid_input_is_an_error_not_a_panic() {
     s.settings_mut().rtol = 1e-6;
     assert_eq!(s.integrate(&mut sys, 0.5, 0.5, &mut y), Ok(()));
     assert_eq!(y[0], 0.0);
+}
+
+#[test]
+fn fixed_size_step_agrees_with_the_general_one() {
+    // Ten identical copies of a two-state problem take the fixed-size
+    // (ten-state) path; one copy takes the general path. The error norm is
+    // the same RMS, so both runs take the same steps and give the same
+    // values up to the rounding of the norm's sum.
+    for method in METHODS {
+        let mut one = solver_m(method, 2, 1e-8, 1e-8);
+        let mut y1 = [2.0, 0.0];
+        one.integrate(&mut Dense::new(VanDerPol { mu: 10.0 }), 0.0, 5.0, &mut y1)
+            .unwrap();
+        let mut five = solver_m(method, 10, 1e-8, 1e-8);
+        let mut y5 = [2.0, 0.0].repeat(5);
+        five.integrate(
+            &mut Dense::new(FiveVanDerPol { mu: 10.0 }),
+            0.0,
+            5.0,
+            &mut y5,
+        )
+        .unwrap();
+        let (s1, s5) = (one.stats(), five.stats());
+        assert_eq!(
+            (s1.accepted, s1.rejected),
+            (s5.accepted, s5.rejected),
+            "{method:?}"
+        );
+        for c in 0..5 {
+            for m in 0..2 {
+                let (a, b) = (y1[m], y5[2 * c + m]);
+                assert!(
+                    (a - b).abs() <= 1e-12 * a.abs().max(1.0),
+                    "{method:?}: {a} vs {b}"
+                );
+            }
+        }
+    }
 }

@@ -668,7 +668,12 @@ impl Rosenbrock {
             }
 
             let t_new = if last { t_end } else { t + h_step };
-            let attempt = self.step(sys, t, h_step, t_new, y);
+            // The ankle's four muscles give ten states; other sizes take the
+            // general path.
+            let attempt = match n {
+                10 => self.step::<10>(sys, t, h_step, t_new, y),
+                _ => self.step::<0>(sys, t, h_step, t_new, y),
+            };
             let err = match attempt {
                 Attempt::Done(_) if fixed.is_some() => 0.0,
                 Attempt::Done(e) => e,
@@ -748,7 +753,12 @@ impl Rosenbrock {
     /// `t_new` is the end of the step (`t_end` exactly for the last step of
     /// a call); stages with node 1 are evaluated there so that `f` is never
     /// sampled past `t_end` by rounding.
-    fn step(
+    ///
+    /// `N` is the dimension when it is known at compile time (0: read it at
+    /// run time). With ten states every vector operation here is a loop of
+    /// ten; compiled for a constant length they unroll and lose their
+    /// bounds and remainder handling, which was a fifth of a step's cost.
+    fn step<const N: usize>(
         &mut self,
         sys: &mut impl StiffSystem,
         t: f64,
@@ -756,7 +766,7 @@ impl Rosenbrock {
         t_new: f64,
         y: &[f64],
     ) -> Attempt {
-        let n = self.dim;
+        let n = if N == 0 { self.dim } else { N };
         // Borrow the fields apart: the tableau is read in place, not copied.
         let Rosenbrock {
             settings,
@@ -770,6 +780,15 @@ impl Rosenbrock {
             y_new,
             ..
         } = self;
+        let (y, f0, dfdt, u, fu, y_new) = (
+            &y[..n],
+            &f0[..n],
+            &dfdt[..n],
+            &mut u[..n],
+            &mut fu[..n],
+            &mut y_new[..n],
+        );
+        let atol = &settings.atol[..n];
         let gh = tab.gamma * h;
         let inv_h = 1.0 / h;
         stats.factorizations += 1;
@@ -836,7 +855,7 @@ impl Rosenbrock {
         for m in 0..n {
             let yn = u[m] + ks[m];
             y_new[m] = yn;
-            let sc = settings.atol[m] + settings.rtol * y[m].abs().max(yn.abs());
+            let sc = atol[m] + settings.rtol * y[m].abs().max(yn.abs());
             let e = ks[m] / sc;
             sum += e * e;
         }
