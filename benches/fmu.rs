@@ -6,7 +6,7 @@
 //!     cargo bench --bench fmu            # all tables
 //!     cargo bench --bench fmu -- quick   # fewer repetitions
 //!     cargo bench --bench fmu -- throughput   # only the threads table
-//!     cargo bench --bench fmu -- profile      # case 2 only, for a profiler
+//!     cargo bench --bench fmu -- profile [case3] [tol=1e-8]   # one scenario, for a profiler
 //!
 //! Work counters (steps, rejections, evaluations) come from running the same
 //! scenario on `ankle::simulation::Simulation`, which is what the FMU runs
@@ -219,14 +219,22 @@ fn main() {
         return;
     }
     if std::env::args().any(|a| a == "profile") {
-        // For a profiler (callgrind, perf): case 2, 1 ms, 1e-6, 20 runs
-        // (ANKLE_BENCH_RUNS overrides).
+        // For a profiler (callgrind, perf): case 2 (or `case3`), 1 ms, 1e-6
+        // (or `tol=1e-8` etc.), 20 runs (ANKLE_BENCH_RUNS overrides).
         let runs = std::env::var("ANKLE_BENCH_RUNS")
             .ok()
             .and_then(|s| s.parse().ok())
             .unwrap_or(20);
+        let case = if std::env::args().any(|a| a == "case3") {
+            Case::Three
+        } else {
+            Case::Two
+        };
+        let tol = std::env::args()
+            .find_map(|a| a.strip_prefix("tol=").and_then(|t| t.parse().ok()))
+            .unwrap_or(1e-6);
         for _ in 0..runs {
-            run_fmu(Case::Two, 1e-3, 1e-6, 0.2, false);
+            run_fmu(case, 1e-3, tol, 0.2, false);
         }
         return;
     }
