@@ -24,9 +24,10 @@
 //! (1997) 3459 (the coefficients as in KPP's `Rosenbrock` integrator,
 //! subroutine `Rodas3`). Its second stage is evaluated at the step's start
 //! (`a_2j = 0`, `alpha_2 = 0`), so a step costs `f` at the start plus two
-//! more evaluations, against five more for RODAS4: the cheaper method where
-//! the step size is bounded by the communication step rather than by the
-//! accuracy (an FMU with short communication steps at moderate tolerances).
+//! more evaluations, against five more for RODAS4. Its order-2 error
+//! estimate asks for more steps, though: for the ankle at 1 ms
+//! communication steps and tolerance 1e-6, 306 against RODAS4's 208, which
+//! is why the FMU keeps RODAS4 (`docs/performance.md`).
 //!
 //! All three orders are verified by fixed-step convergence tests in
 //! `tests/solver_canonical.rs`.
