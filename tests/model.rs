@@ -4,7 +4,7 @@
 use ankle::access::Value;
 use ankle::init::{equilibrium_fiber_length, equilibrium_residual, initial_state};
 use ankle::muscle::FiberGeometry;
-use ankle::params::{ControlMode, FiberInit, ModelParams};
+use ankle::params::{ControlMode, FiberInit, ModelParams, MuscleModel};
 use ankle::simulation::Simulation;
 use ankle::solver::StiffSystem;
 use ankle::system::{activation_index, fiber_length_index, AnkleSystem, OMEGA, THETA};
@@ -77,8 +77,17 @@ fn rhs_from_the_jacobian_pass_equals_the_rhs() {
     // The solver takes f at the start of each step from the dual-number
     // Jacobian pass (`rhs_and_jacobian`); it must be f, and the Jacobian the
     // one `jacobian` stores.
-    for mode in [ControlMode::Musculotendon, ControlMode::FiberLength] {
+    let cases = [
+        (MuscleModel::Thesis, ControlMode::Musculotendon),
+        (MuscleModel::Thesis, ControlMode::FiberLength),
+        (MuscleModel::Thelen2003, ControlMode::Musculotendon),
+    ];
+    for (model, mode) in cases {
         let (mut s, y0) = system(mode, [0.02, 0.3, 0.02, 1.0]);
+        s.params.muscle_model = model;
+        // A disabled muscle is part of the check too.
+        s.params.muscles[2].enabled = false;
+        s.refresh_derived();
         s.inputs.excitation_rate = vec![0.5, -1.0, 0.0, 2.0];
         s.inputs.external_moment = 3.0;
         s.inputs.external_moment_rate = -4.0;
@@ -98,7 +107,7 @@ fn rhs_from_the_jacobian_pass_equals_the_rhs() {
                 let scale = f[r].abs().max(1.0);
                 assert!(
                     (f[r] - f_joint[r]).abs() <= 4.0 * f64::EPSILON * scale,
-                    "{mode:?} f[{r}]: rhs {} but the Jacobian pass gives {}",
+                    "{model:?} {mode:?} f[{r}]: rhs {} but the Jacobian pass gives {}",
                     f[r],
                     f_joint[r]
                 );
