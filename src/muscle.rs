@@ -86,22 +86,10 @@ pub fn force_velocity_at_rest() -> f64 {
 
 /// Musculotendon-controlled mode (MODEL.md 7): the fiber length `lm` is a
 /// state and the tendon is elastic. Returns the muscle's state including
-/// dLM/dt.
-pub fn musculotendon<S: Scalar>(
-    p: &MuscleParams,
-    k: &MuscleConstants,
-    range: &AngleRange,
-    a: S,
-    lm: S,
-    theta: S,
-) -> MuscleState<S> {
-    musculotendon_with(p, &FiberGeometry::of(p), k, range, a, lm, theta)
-}
-
-/// [`musculotendon`] with the muscle's fiber geometry computed beforehand
-/// (the simulation keeps it, sparing a sine per evaluation).
+/// dLM/dt. `geo` is [`FiberGeometry::of`] the muscle, computed once by the
+/// caller (the simulation keeps it, sparing a sine per evaluation).
 #[allow(clippy::too_many_arguments)]
-pub fn musculotendon_with<S: Scalar>(
+pub fn musculotendon<S: Scalar>(
     p: &MuscleParams,
     geo: &FiberGeometry,
     k: &MuscleConstants,
@@ -167,21 +155,9 @@ pub fn musculotendon_with<S: Scalar>(
 
 /// Fiber-length-controlled mode (MODEL.md 8): the tendon is rigid at its
 /// slack length and the fiber follows the joint; Günther's force-velocity
-/// relation gives the contractile force.
-pub fn fiber_length_controlled<S: Scalar>(
-    p: &MuscleParams,
-    k: &MuscleConstants,
-    range: &AngleRange,
-    a: S,
-    theta: S,
-    omega: S,
-) -> MuscleState<S> {
-    fiber_length_controlled_with(p, &FiberGeometry::of(p), k, range, a, theta, omega)
-}
-
-/// [`fiber_length_controlled`] with the fiber geometry computed beforehand.
+/// relation gives the contractile force. `geo` as for [`musculotendon`].
 #[allow(clippy::too_many_arguments)]
-pub fn fiber_length_controlled_with<S: Scalar>(
+pub fn fiber_length_controlled<S: Scalar>(
     p: &MuscleParams,
     geo: &FiberGeometry,
     k: &MuscleConstants,

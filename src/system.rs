@@ -15,9 +15,7 @@
 use crate::activation::{activation_rate, activation_rate_du};
 use crate::arrow::{muscle_offset, ArrowJacobian};
 use crate::joint::angular_acceleration;
-use crate::muscle::{
-    fiber_length_controlled_with, musculotendon_with, FiberGeometry, Guards, MuscleState,
-};
+use crate::muscle::{fiber_length_controlled, musculotendon, FiberGeometry, Guards, MuscleState};
 use crate::params::{ControlMode, JointMode, ModelParams, MuscleModel};
 use crate::scalar::Scalar;
 use crate::scalar::{direction, gradient, seed, MuscleDual};
@@ -207,7 +205,7 @@ impl AnkleSystem {
         let p = &self.params;
         let m = &p.muscles[i];
         match (p.muscle_model, p.control_mode) {
-            (MuscleModel::Thesis, ControlMode::Musculotendon) => musculotendon_with(
+            (MuscleModel::Thesis, ControlMode::Musculotendon) => musculotendon(
                 m,
                 &self.geometry[i],
                 &p.constants,
@@ -216,7 +214,7 @@ impl AnkleSystem {
                 lm,
                 theta,
             ),
-            (MuscleModel::Thesis, ControlMode::FiberLength) => fiber_length_controlled_with(
+            (MuscleModel::Thesis, ControlMode::FiberLength) => fiber_length_controlled(
                 m,
                 &self.geometry[i],
                 &p.constants,

@@ -268,8 +268,10 @@ fn fiber_length_mode_force_is_continuous_at_the_shortest_fiber() {
         }
     }
     let k = &p.constants;
+    let geo = FiberGeometry::of(m);
     let f = |theta: f64| {
-        ankle::muscle::fiber_length_controlled(m, k, &p.angle_range, 0.5, theta, 0.0).tendon_force
+        ankle::muscle::fiber_length_controlled(m, &geo, k, &p.angle_range, 0.5, theta, 0.0)
+            .tendon_force
     };
     let (a, b) = (f(lo - 1e-9), f(hi + 1e-9));
     assert!((a - b).abs() < 1e-3, "{a} vs {b}");

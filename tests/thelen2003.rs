@@ -987,7 +987,15 @@ fn mixed_muscle_reproduces_both_models() {
             );
             assert!(close(ft, o.tendon_force, 1e-14));
             assert!(close(mo, o.moment, 1e-14));
-            let s = ankle::muscle::musculotendon(&m, &k, &r, a, lm, t);
+            let s = ankle::muscle::musculotendon(
+                &m,
+                &ankle::muscle::FiberGeometry::of(&m),
+                &k,
+                &r,
+                a,
+                lm,
+                t,
+            );
             let (v, ft, mo, _) = mixed_muscle(&m, &p, &k, &r, THESIS, a, lm, t);
             assert!(
                 close(v, s.fiber_velocity, 1e-13),
