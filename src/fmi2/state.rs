@@ -61,19 +61,17 @@ impl States {
     pub fn contains(self, s: State) -> bool {
         self.0 & s.bit() != 0
     }
+
+    /// This set without `s`.
+    pub const fn without(self, s: State) -> States {
+        States(self.0 & !s.bit())
+    }
 }
 
 use State::*;
 
 /// Every state but fatal.
-pub const ANY_BUT_FATAL: States = States::of(&[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Error,
-]);
+pub const ANY_BUT_FATAL: States = States::of(&State::ALL).without(Fatal);
 
 /// The states each API function is allowed in (the standard's table; there
 /// is no stepInProgress or stepCanceled here, since fmi2DoStep is synchronous).
