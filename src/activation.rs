@@ -7,8 +7,8 @@ use crate::scalar::Scalar;
 /// `u` is the excitation (normalized EMG) in [0, 1], `t_act` the activation
 /// time constant and `beta` = Tact/Tdeact. For u >= 0 and a(0) > 0, a stays
 /// in (0, 1].
-pub fn activation_rate<S: Scalar>(u: f64, a: S, t_act: f64, beta: f64) -> S {
-    (a * (-(beta + (1.0 - beta) * u)) + u) / t_act
+pub fn activation_rate<S: Scalar>(u: S, a: S, t_act: f64, beta: f64) -> S {
+    (a * -(u * (1.0 - beta) + beta) + u) / t_act
 }
 
 /// d(da/dt)/du = (1 - (1 - beta)·a) / Tact: how the activation rate

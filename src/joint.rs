@@ -16,6 +16,6 @@
 use crate::scalar::Scalar;
 
 /// domega/dt = (sum_i r_i·FT_i + M_ext)/I (MODEL.md 9).
-pub fn angular_acceleration<S: Scalar>(muscle_moment: S, external_moment: f64, inertia: f64) -> S {
+pub fn angular_acceleration<S: Scalar>(muscle_moment: S, external_moment: S, inertia: f64) -> S {
     (muscle_moment + external_moment) / inertia
 }

@@ -16,6 +16,8 @@ pub mod fmu;
 pub mod geometry;
 pub mod init;
 pub mod joint;
+pub mod models;
+pub mod mtu;
 pub mod muscle;
 pub mod netlist;
 pub mod outputs;

@@ -6,15 +6,18 @@
 //! that instant. They are generic over [`Scalar`] so that the same code yields
 //! the exact Jacobian.
 
+use crate::activation::activation_rate;
+use crate::fiber::GuntherParams;
 use crate::fiber::{
     active_force_length, force_velocity, force_velocity_inverse, gunther_force,
     passive_force_length,
 };
 use crate::geometry::AngleRange;
-use crate::params::{MuscleConstants, MuscleParams};
+pub use crate::mtu::{Guards, MuscleParams, MuscleState};
+use crate::mtu::{MuscleModel, ACTIVATION_SWITCHES};
 use crate::pennation::{cos_pennation, min_fiber_length, thickness, COS_MAX_PENNATION};
 use crate::scalar::{c, Scalar};
-use crate::tendon::force_strain;
+use crate::tendon::{force_strain, TOE_STRAIN};
 
 /// The thesis's guard on the normalized force-velocity argument (thesis 5.5,
 /// MODEL.md 7): below this a·fl the force-velocity inverse is not used.
@@ -23,40 +26,53 @@ const MIN_ACTIVE_FORCE_LENGTH: f64 = 1e-6;
 const FV_ARG_MIN: f64 = 0.01;
 const FV_ARG_MAX: f64 = 1.79;
 
-/// Which of the model's guards acted in an evaluation (MODEL.md 6 and 7);
-/// the FMU reports each once per instance and muscle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Guards {
-    /// The force-velocity argument was replaced or clamped (a·fl < 1e-6 or
-    /// f outside [0.01, 1.79]).
-    pub force_velocity_clamped: bool,
-    /// The fiber rests at its minimum length LMmin (pennation 89°).
-    pub fiber_at_min_length: bool,
+/// Constants shared by all muscles (MODEL.md 2, thesis table 3.1).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MuscleConstants {
+    /// Width of the active force-length parabola.
+    pub width: f64,
+    /// Hill's a/F0.
+    pub arel: f64,
+    /// Maximum contraction velocity in optimal fiber lengths per second.
+    pub vmax: f64,
+    /// Activation time constant Tact in s.
+    pub t_act: f64,
+    /// Tact/Tdeact.
+    pub beta: f64,
+    /// Maximum eccentric force over F0·fl.
+    pub fecc: f64,
+    /// Eccentric slope factor S.
+    pub s: f64,
 }
 
-/// Everything about one muscle at one instant. Forces in N, lengths in m,
-/// velocities in m/s (positive lengthening), angles in rad.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MuscleState<S> {
-    pub mtu_length: S,
-    pub moment_arm: S,
-    pub tendon_length: S,
-    pub fiber_length: S,
-    /// dLM/dt.
-    pub fiber_velocity: S,
-    pub cos_pennation: S,
-    pub active_fiber_force: S,
-    pub passive_fiber_force: S,
-    pub tendon_force: S,
-    /// r·FT in N·m (dorsiflexion positive).
-    pub moment: S,
-    pub guards: Guards,
+impl MuscleConstants {
+    /// Hill's b/L0 = Arel·vmax in 1/s.
+    pub fn brel(&self) -> f64 {
+        self.arel * self.vmax
+    }
+
+    /// The parameters of Günther's force-velocity relation.
+    pub fn gunther(&self) -> GuntherParams {
+        GuntherParams {
+            arel: self.arel,
+            brel: self.brel(),
+            fecc: self.fecc,
+            s: self.s,
+        }
+    }
 }
 
-impl<S: Scalar> MuscleState<S> {
-    /// Active plus passive fiber force.
-    pub fn fiber_force(&self) -> S {
-        self.active_fiber_force + self.passive_fiber_force
+impl Default for MuscleConstants {
+    fn default() -> Self {
+        MuscleConstants {
+            width: 0.6,
+            arel: 0.25,
+            vmax: 10.0,
+            t_act: 0.01,
+            beta: 0.25,
+            fecc: 1.8,
+            s: 5.0,
+        }
     }
 }
 
@@ -108,7 +124,8 @@ pub fn musculotendon<S: Scalar>(
     let cos_a = cos_pennation(lm, geo.thickness);
     // lMT = lT + LM·cos(alpha) (thesis figure 3.13, MODEL.md 6).
     let lt = lmt - lm * cos_a;
-    let ft = force_strain((lt - lts) / lts) * f0;
+    let eps = (lt - lts) / lts;
+    let ft = force_strain(eps) * f0;
     let l = lm / l0;
     let fl = active_force_length(l, k.width);
     let fpe = passive_force_length(l);
@@ -117,6 +134,10 @@ pub fn musculotendon<S: Scalar>(
     // the thesis's guard (5.5) kept as written (MODEL.md 7).
     let mut guards = Guards::default();
     let afl = a * fl;
+    // The unclamped argument, for the clamp's switching functions (with
+    // a·fl floored at the guard, so that it stays continuous where the
+    // guard acts).
+    let f_raw = (ft / (cos_a * f0) - fpe) / afl.re().max(MIN_ACTIVE_FORCE_LENGTH);
     let mut f = if afl.re() < MIN_ACTIVE_FORCE_LENGTH {
         guards.force_velocity_clamped = true;
         c(FV_ARG_MIN)
@@ -131,7 +152,9 @@ pub fn musculotendon<S: Scalar>(
         f = c(FV_ARG_MAX);
     }
     let mut vm = force_velocity_inverse(f, v0);
-    // The fiber rests at LMmin while it would shorten further (MODEL.md 6).
+    // The fiber rests at LMmin while it would shorten further (MODEL.md 6):
+    // resting <=> max(LM - LMmin, vm) <= 0.
+    let rest = (lm.re() - geo.min_length).max(vm.re());
     let mut fv = f;
     if lm.re() <= geo.min_length && vm.re() < 0.0 {
         guards.fiber_at_min_length = true;
@@ -150,6 +173,20 @@ pub fn musculotendon<S: Scalar>(
         tendon_force: ft,
         moment: r * ft,
         guards,
+        // Slots: tendon taut (eps > 0), tendon in its linear region
+        // (eps > 0.0127, where the branches also jump by 7.6e-6), fl > 0
+        // (|l - 1| < width), a·fl above the guard, f above 0.01, f below
+        // 1.79, the LMmin rest (<= 0 while resting).
+        switches: [
+            eps.re(),
+            eps.re() - TOE_STRAIN,
+            k.width - (l.re() - 1.0).abs(),
+            afl.re() - MIN_ACTIVE_FORCE_LENGTH,
+            f_raw.re() - FV_ARG_MIN,
+            FV_ARG_MAX - f_raw.re(),
+            rest,
+            1.0,
+        ],
     }
 }
 
@@ -189,7 +226,9 @@ pub fn fiber_length_controlled<S: Scalar>(
     let l = lm / l0;
     let fl = active_force_length(l, k.width);
     let fpe = passive_force_length(l);
-    let fce = gunther_force(a, vm, fl, lm.re() >= l0, f0, l0, &k.gunther());
+    let above_optimal = lm.re() >= l0;
+    let g = k.gunther();
+    let fce = gunther_force(a, vm, fl, above_optimal, f0, l0, &g);
     let passive = fpe * f0;
     let ft = (fce + passive) * cos_a;
     MuscleState {
@@ -204,5 +243,67 @@ pub fn fiber_length_controlled<S: Scalar>(
         tendon_force: ft,
         moment: r * ft,
         guards,
+        // Slots: the fiber above its LMmin rest, fl > 0, Günther's
+        // Factor(q) = 1 (q > 0.3), A = Arel·fl (LM >= L0), eccentric
+        // (v > 0), the concentric force above its floor at 0.
+        switches: [
+            along.re() - geo.min_length * COS_MAX_PENNATION,
+            k.width - (l.re() - 1.0).abs(),
+            a.re() - 0.3,
+            lm.re() - l0,
+            vm.re(),
+            gunther_floor_switch(a.re(), vm.re(), fl.re(), above_optimal, l0, &g),
+            1.0,
+            1.0,
+        ],
+    }
+}
+
+/// The sign of Günther's concentric force before its floor at 0
+/// (thesis 3.10: Fce = -q·F0·(A·v + Brel·fl·Factor·L0)/(v - Brel·Factor·L0),
+/// whose denominator is negative for v <= 0): A·v + Brel·fl·Factor·L0.
+/// Eccentric (v > 0): 1, no floor.
+fn gunther_floor_switch(q: f64, v: f64, fl: f64, above: bool, l0: f64, p: &GuntherParams) -> f64 {
+    if v > 0.0 {
+        return 1.0;
+    }
+    let factor = if q > 0.3 { 1.0 } else { q / 0.3 };
+    let a_hill = if above { fl * p.arel } else { p.arel };
+    a_hill * v + fl * factor * p.brel * l0
+}
+
+/// The thesis's muscle (MODEL.md 4 to 8) as a [`MuscleModel`]: Zajac's
+/// activation, and the musculotendon or the fiber-length-controlled mode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThesisMuscle {
+    pub params: MuscleParams,
+    pub geometry: FiberGeometry,
+    pub constants: MuscleConstants,
+    pub range: AngleRange,
+    /// Rigid tendon (MODEL.md 8) rather than elastic (MODEL.md 7).
+    pub rigid_tendon: bool,
+}
+
+impl MuscleModel for ThesisMuscle {
+    fn evaluate<S: Scalar>(&self, a: S, lm: S, theta: S, omega: S) -> MuscleState<S> {
+        let (p, geo, k, range) = (&self.params, &self.geometry, &self.constants, &self.range);
+        if self.rigid_tendon {
+            fiber_length_controlled(p, geo, k, range, a, theta, omega)
+        } else {
+            musculotendon(p, geo, k, range, a, lm, theta)
+        }
+    }
+
+    fn activation_rate<S: Scalar>(&self, u: S, a: S) -> S {
+        activation_rate(u, a, self.constants.t_act, self.constants.beta)
+    }
+
+    /// Zajac's activation is smooth: no switches.
+    fn activation_switches(&self, _u: f64, _a: f64) -> [f64; ACTIVATION_SWITCHES] {
+        [1.0; ACTIVATION_SWITCHES]
+    }
+
+    fn fiber_length_is_state(&self) -> bool {
+        !self.rigid_tendon
     }
 }

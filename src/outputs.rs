@@ -1,32 +1,117 @@
 //! The values the FMU reports, computed from a state (MODEL.md 7 and 8).
 
-use crate::system::{activation_index, AnkleSystem, OMEGA, THETA};
+//!
+//! Generic over [`Scalar`] like the model: the FMU's outputs are the `f64`
+//! instance, and dual numbers give their exact directional derivatives
+//! (fmi2GetDirectionalDerivative) from the same code.
+
+use crate::mtu::{MuscleParams, MuscleState};
+use crate::scalar::{c, Scalar};
+use crate::system::AnkleSystem;
+use crate::variables::{GlobalVar, MuscleVar};
 
 /// Everything reported about one muscle. Units as in modelDescription.xml.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct MuscleOutputs {
-    pub activation: f64,
-    pub tendon_force: f64,
-    pub fiber_force: f64,
-    pub active_fiber_force: f64,
-    pub passive_fiber_force: f64,
-    pub fiber_length: f64,
-    pub norm_fiber_length: f64,
-    pub fiber_velocity: f64,
-    pub tendon_length: f64,
-    pub mtu_length: f64,
-    pub pennation_angle: f64,
-    pub moment_arm: f64,
-    pub moment: f64,
+pub struct MuscleOutputs<S = f64> {
+    pub activation: S,
+    pub tendon_force: S,
+    pub fiber_force: S,
+    pub active_fiber_force: S,
+    pub passive_fiber_force: S,
+    pub fiber_length: S,
+    pub norm_fiber_length: S,
+    pub fiber_velocity: S,
+    pub tendon_length: S,
+    pub mtu_length: S,
+    pub pennation_angle: S,
+    pub moment_arm: S,
+    pub moment: S,
+}
+
+impl<S: Scalar> MuscleOutputs<S> {
+    /// The outputs of muscle `m` at activation `a` with evaluation `s`. A
+    /// disabled muscle is out of the network: it exerts nothing; the path
+    /// still follows the joint.
+    pub fn of(m: &MuscleParams, a: S, s: &MuscleState<S>) -> Self {
+        let mut o = MuscleOutputs {
+            activation: a,
+            tendon_force: s.tendon_force,
+            fiber_force: s.fiber_force(),
+            active_fiber_force: s.active_fiber_force,
+            passive_fiber_force: s.passive_fiber_force,
+            fiber_length: s.fiber_length,
+            norm_fiber_length: s.fiber_length / m.optimal_fiber_length,
+            fiber_velocity: s.fiber_velocity,
+            tendon_length: s.tendon_length,
+            mtu_length: s.mtu_length,
+            pennation_angle: clamp_unit(s.cos_pennation).acos(),
+            moment_arm: s.moment_arm,
+            moment: s.moment,
+        };
+        if !m.enabled {
+            let zero = c::<S>(0.0);
+            o.activation = zero;
+            o.tendon_force = zero;
+            o.fiber_force = zero;
+            o.active_fiber_force = zero;
+            o.passive_fiber_force = zero;
+            o.fiber_velocity = zero;
+            o.moment = zero;
+        }
+        o
+    }
+
+    /// The output `f`, or None for a field that is not an output.
+    pub fn field(&self, f: MuscleVar) -> Option<S> {
+        Some(match f {
+            MuscleVar::Activation => self.activation,
+            MuscleVar::TendonForce => self.tendon_force,
+            MuscleVar::FiberForce => self.fiber_force,
+            MuscleVar::ActiveFiberForce => self.active_fiber_force,
+            MuscleVar::PassiveFiberForce => self.passive_fiber_force,
+            MuscleVar::FiberLength => self.fiber_length,
+            MuscleVar::NormFiberLength => self.norm_fiber_length,
+            MuscleVar::FiberVelocity => self.fiber_velocity,
+            MuscleVar::TendonLength => self.tendon_length,
+            MuscleVar::MtuLength => self.mtu_length,
+            MuscleVar::PennationAngle => self.pennation_angle,
+            MuscleVar::MomentArm => self.moment_arm,
+            MuscleVar::Moment => self.moment,
+            _ => return None,
+        })
+    }
+}
+
+/// `x` clamped to [-1, 1] (comparing real parts), for acos.
+fn clamp_unit<S: Scalar>(x: S) -> S {
+    if x.re() > 1.0 {
+        c(1.0)
+    } else if x.re() < -1.0 {
+        c(-1.0)
+    } else {
+        x
+    }
 }
 
 /// Everything reported about the joint.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct JointOutputs {
-    pub angle: f64,
-    pub angular_velocity: f64,
+pub struct JointOutputs<S = f64> {
+    pub angle: S,
+    pub angular_velocity: S,
     /// Sum of the muscle moments in N·m.
-    pub moment: f64,
+    pub moment: S,
+}
+
+impl<S: Copy> JointOutputs<S> {
+    /// The output `g`, or None for a variable that is not a joint output.
+    pub fn field(&self, g: GlobalVar) -> Option<S> {
+        match g {
+            GlobalVar::AnkleAngle => Some(self.angle),
+            GlobalVar::AnkleAngularVelocity => Some(self.angular_velocity),
+            GlobalVar::AnkleMoment => Some(self.moment),
+            _ => None,
+        }
+    }
 }
 
 /// All outputs at one instant.
@@ -73,47 +158,6 @@ impl Outputs {
 
     /// Recomputes every output from the state `y`, without allocating.
     pub fn update(&mut self, sys: &AnkleSystem, y: &[f64]) {
-        let mut total = 0.0;
-        for (i, (m, out)) in sys
-            .params
-            .muscles
-            .iter()
-            .zip(self.muscles.iter_mut())
-            .enumerate()
-        {
-            let s = sys.muscle_state(i, y);
-            let mut o = MuscleOutputs {
-                activation: y[activation_index(i)],
-                tendon_force: s.tendon_force,
-                fiber_force: s.fiber_force(),
-                active_fiber_force: s.active_fiber_force,
-                passive_fiber_force: s.passive_fiber_force,
-                fiber_length: s.fiber_length,
-                norm_fiber_length: s.fiber_length / m.optimal_fiber_length,
-                fiber_velocity: s.fiber_velocity,
-                tendon_length: s.tendon_length,
-                mtu_length: s.mtu_length,
-                pennation_angle: s.cos_pennation.clamp(-1.0, 1.0).acos(),
-                moment_arm: s.moment_arm,
-                moment: s.moment,
-            };
-            if !m.enabled {
-                // Out of the network: it exerts nothing; the path still follows the joint.
-                o.activation = 0.0;
-                o.tendon_force = 0.0;
-                o.fiber_force = 0.0;
-                o.active_fiber_force = 0.0;
-                o.passive_fiber_force = 0.0;
-                o.fiber_velocity = 0.0;
-                o.moment = 0.0;
-            }
-            total += o.moment;
-            *out = o;
-        }
-        self.joint = JointOutputs {
-            angle: y[THETA],
-            angular_velocity: y[OMEGA],
-            moment: total,
-        };
+        self.joint = sys.outputs_into(y, &mut self.muscles);
     }
 }

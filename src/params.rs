@@ -2,8 +2,9 @@
 //! constants shared by all muscles (MODEL.md section 2). The default is the
 //! thesis's gait2392 ankle; another muscle set is another list.
 
-use crate::fiber::GuntherParams;
 use crate::geometry::{AngleRange, PathPolynomial};
+pub use crate::mtu::MuscleParams;
+pub use crate::muscle::MuscleConstants;
 use crate::thelen2003::ThelenParams;
 
 /// How the fiber and tendon share the musculotendon length (MODEL.md 7, 8).
@@ -68,79 +69,6 @@ enum_from_i32!(MuscleModel, Thesis = 1, Thelen2003 = 2);
 enum_from_i32!(JointMode, ForwardDynamics = 1, PrescribedKinematics = 2);
 enum_from_i32!(ActivationInit, SteadyState = 1, Given = 2);
 enum_from_i32!(FiberInit, Equilibrium = 1, TendonForce = 2);
-
-/// One musculotendon unit (MODEL.md 2 and 3).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct MuscleParams {
-    /// The key the muscle's variables are named with (`soleus`, ...).
-    pub key: String,
-    /// A disabled muscle is removed from the network: it exerts nothing.
-    pub enabled: bool,
-    /// F0, maximum isometric force in N.
-    pub max_isometric_force: f64,
-    /// L0, optimal fiber length in m.
-    pub optimal_fiber_length: f64,
-    /// lts, tendon slack length in m.
-    pub tendon_slack_length: f64,
-    /// alpha0, pennation angle at optimal fiber length in rad.
-    pub optimal_pennation_angle: f64,
-    /// lMT(theta).
-    pub path: PathPolynomial,
-    /// a(0) when [`ActivationInit::Given`].
-    pub initial_activation: f64,
-    /// FT(0)/F0 when [`FiberInit::TendonForce`].
-    pub initial_tendon_force: f64,
-}
-
-/// Constants shared by all muscles (MODEL.md 2, thesis table 3.1).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct MuscleConstants {
-    /// Width of the active force-length parabola.
-    pub width: f64,
-    /// Hill's a/F0.
-    pub arel: f64,
-    /// Maximum contraction velocity in optimal fiber lengths per second.
-    pub vmax: f64,
-    /// Activation time constant Tact in s.
-    pub t_act: f64,
-    /// Tact/Tdeact.
-    pub beta: f64,
-    /// Maximum eccentric force over F0·fl.
-    pub fecc: f64,
-    /// Eccentric slope factor S.
-    pub s: f64,
-}
-
-impl MuscleConstants {
-    /// Hill's b/L0 = Arel·vmax in 1/s.
-    pub fn brel(&self) -> f64 {
-        self.arel * self.vmax
-    }
-
-    /// The parameters of Günther's force-velocity relation.
-    pub fn gunther(&self) -> GuntherParams {
-        GuntherParams {
-            arel: self.arel,
-            brel: self.brel(),
-            fecc: self.fecc,
-            s: self.s,
-        }
-    }
-}
-
-impl Default for MuscleConstants {
-    fn default() -> Self {
-        MuscleConstants {
-            width: 0.6,
-            arel: 0.25,
-            vmax: 10.0,
-            t_act: 0.01,
-            beta: 0.25,
-            fecc: 1.8,
-            s: 5.0,
-        }
-    }
-}
 
 /// Everything that defines one simulation of the ankle.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -12,16 +12,15 @@
 //! at every communication point, so the muscle equations are unchanged and
 //! the Jacobian is still an arrow (its joint row no longer sees the muscles).
 
-use crate::activation::{activation_rate, activation_rate_du};
 use crate::arrow::{muscle_offset, ArrowJacobian};
 use crate::joint::angular_acceleration;
-use crate::muscle::{fiber_length_controlled, musculotendon, FiberGeometry, Guards, MuscleState};
-use crate::params::{ControlMode, JointMode, ModelParams, MuscleModel};
-use crate::scalar::Scalar;
-use crate::scalar::{direction, gradient, seed, MuscleDual};
+use crate::models::AnyMuscle;
+use crate::mtu::{Guards, MuscleModel, MuscleState, EVENTS_PER_MUSCLE, MTU_SWITCHES};
+use crate::params::{JointMode, ModelParams};
+use crate::scalar::{c, direction, gradient, seed, MuscleDual, Scalar};
 use crate::solver::StiffSystem;
-use crate::thelen2003;
 use nalgebra::Matrix2;
+use num_dual::Dual64;
 
 /// Index of theta in the state vector.
 pub const THETA: usize = 0;
@@ -156,10 +155,11 @@ pub struct AnkleSystem {
     pub inputs: Inputs,
     pub observed: Observed,
     jacobian: ArrowJacobian,
-    /// Each muscle's fiber geometry (thickness, LMmin), derived from
-    /// `params` by [`AnkleSystem::refresh_derived`]; not serialized.
+    /// Each muscle in its formulation with its derived data (fiber
+    /// geometry), built from `params` by [`AnkleSystem::refresh_derived`];
+    /// not serialized.
     #[serde(skip)]
-    geometry: Vec<FiberGeometry>,
+    muscles: Vec<AnyMuscle>,
 }
 
 impl AnkleSystem {
@@ -172,7 +172,7 @@ impl AnkleSystem {
                 left_angle_range: false,
             },
             jacobian: ArrowJacobian::new(n),
-            geometry: params.muscles.iter().map(FiberGeometry::of).collect(),
+            muscles: AnyMuscle::all(&params),
             params,
         }
     }
@@ -180,7 +180,7 @@ impl AnkleSystem {
     /// Recomputes what is derived from the parameters; call after changing
     /// them (the simulation does at initialization and after deserializing).
     pub fn refresh_derived(&mut self) {
-        self.geometry = self.params.muscles.iter().map(FiberGeometry::of).collect();
+        self.muscles = AnyMuscle::all(&self.params);
     }
 
     /// Whether the per-muscle sizes agree.
@@ -189,7 +189,7 @@ impl AnkleSystem {
         self.inputs.is_consistent(n)
             && self.observed.guards.len() == n
             && self.jacobian.muscle_count() == n
-            && self.geometry.len() == n
+            && self.muscles.len() == n
     }
 
     /// Number of states.
@@ -201,52 +201,9 @@ impl AnkleSystem {
     /// fiber-length mode), angle `theta` and velocity `omega`, in the chosen
     /// muscle formulation and control mode. Generic so that dual numbers give
     /// the Jacobian from the same code.
+    #[inline]
     fn muscle<S: Scalar>(&self, i: usize, a: S, lm: S, theta: S, omega: S) -> MuscleState<S> {
-        let p = &self.params;
-        let m = &p.muscles[i];
-        match (p.muscle_model, p.control_mode) {
-            (MuscleModel::Thesis, ControlMode::Musculotendon) => musculotendon(
-                m,
-                &self.geometry[i],
-                &p.constants,
-                &p.angle_range,
-                a,
-                lm,
-                theta,
-            ),
-            (MuscleModel::Thesis, ControlMode::FiberLength) => fiber_length_controlled(
-                m,
-                &self.geometry[i],
-                &p.constants,
-                &p.angle_range,
-                a,
-                theta,
-                omega,
-            ),
-            // Thelen2003 has no rigid-tendon form; validation refuses that
-            // combination before a simulation starts.
-            (MuscleModel::Thelen2003, _) => {
-                thelen2003::musculotendon(m, &p.thelen, &p.angle_range, a, lm, theta)
-            }
-        }
-    }
-
-    /// da/dt of muscle `i` at excitation `u` in the chosen formulation.
-    fn activation_rate<S: Scalar>(&self, u: f64, a: S) -> S {
-        let p = &self.params;
-        match p.muscle_model {
-            MuscleModel::Thesis => activation_rate(u, a, p.constants.t_act, p.constants.beta),
-            MuscleModel::Thelen2003 => thelen2003::activation_rate(u, a, &p.thelen),
-        }
-    }
-
-    /// d(da/dt)/du at excitation `u` and activation `a`.
-    fn activation_rate_du(&self, u: f64, a: f64) -> f64 {
-        let p = &self.params;
-        match p.muscle_model {
-            MuscleModel::Thesis => activation_rate_du(a, p.constants.t_act, p.constants.beta),
-            MuscleModel::Thelen2003 => thelen2003::activation_rate_du(u, a, &p.thelen),
-        }
+        self.muscles[i].evaluate(a, lm, theta, omega)
     }
 
     /// Whether the joint equation is in the system (forward dynamics) or the
@@ -257,8 +214,8 @@ impl AnkleSystem {
 
     /// Whether the fiber length is a state (musculotendon mode) or follows
     /// the joint (fiber-length mode).
-    fn fiber_length_is_state(&self) -> bool {
-        self.params.control_mode == ControlMode::Musculotendon
+    fn fiber_length_is_state(&self, i: usize) -> bool {
+        self.muscles[i].fiber_length_is_state()
     }
 
     /// Muscle `i`'s state at `y` (also for a disabled muscle, whose forces
@@ -275,9 +232,7 @@ impl AnkleSystem {
 
     /// Records which guards acted in one evaluation of muscle `i`.
     fn observe(&mut self, i: usize, guards: Guards) {
-        let g = &mut self.observed.guards[i];
-        g.force_velocity_clamped |= guards.force_velocity_clamped;
-        g.fiber_at_min_length |= guards.fiber_at_min_length;
+        observe(&mut self.observed, i, guards);
     }
 
     /// theta' and omega' given the muscles' total moment (and records
@@ -286,18 +241,101 @@ impl AnkleSystem {
         if !self.params.angle_range.contains(y[THETA]) {
             self.observed.left_angle_range = true;
         }
+        self.joint_rates_at(y, moment, self.inputs.external_moment_at(t))
+    }
+
+    /// theta' and omega' at state `y` with the muscles' total moment and
+    /// the external moment `m_ext`, in any scalar.
+    fn joint_rates_at<S: Scalar>(&self, y: &[S], moment: S, m_ext: S) -> (S, S) {
         let omega_rate = if self.forward_dynamics() {
-            angular_acceleration(
-                moment,
-                self.inputs.external_moment_at(t),
-                self.params.foot_inertia,
-            )
+            angular_acceleration(moment, m_ext, self.params.foot_inertia)
         } else {
             // Prescribed kinematics: omega follows its input's line, theta
             // integrates it (the angle's quadratic within the step).
-            self.inputs.angular_velocity_rate
+            c(self.inputs.angular_velocity_rate)
         };
         (y[OMEGA], omega_rate)
+    }
+
+    /// f at state `y`, excitations `u(i)` and external moment `m_ext`, in
+    /// any scalar (dual numbers: directional derivatives with respect to
+    /// states and inputs); `visit` sees each enabled muscle's evaluation.
+    /// Records nothing; [`StiffSystem::rhs`] is this plus the guards.
+    pub fn rates<S: Scalar>(
+        &self,
+        y: &[S],
+        u: impl Fn(usize) -> S,
+        m_ext: S,
+        dydt: &mut [S],
+        visit: impl FnMut(usize, &MuscleState<S>),
+    ) {
+        let moment = muscle_rates(&self.muscles, &self.params, y, u, dydt, visit);
+        (dydt[THETA], dydt[OMEGA]) = self.joint_rates_at(y, moment, m_ext);
+    }
+
+    /// Every muscle's outputs at state `y` into `muscles`, and the joint's,
+    /// in any scalar (MODEL.md 7 and 8).
+    pub fn outputs_into<S: Scalar>(
+        &self,
+        y: &[S],
+        muscles: &mut [crate::outputs::MuscleOutputs<S>],
+    ) -> crate::outputs::JointOutputs<S> {
+        let mut total = c::<S>(0.0);
+        for (i, (m, out)) in self.params.muscles.iter().zip(muscles).enumerate() {
+            let ia = activation_index(i);
+            let s = self.muscle(i, y[ia], y[fiber_length_index(i)], y[THETA], y[OMEGA]);
+            *out = crate::outputs::MuscleOutputs::of(m, y[ia], &s);
+            total += out.moment;
+        }
+        crate::outputs::JointOutputs {
+            angle: y[THETA],
+            angular_velocity: y[OMEGA],
+            moment: total,
+        }
+    }
+
+    /// Number of event indicators: the two ends of the fitted angle range,
+    /// then [`EVENTS_PER_MUSCLE`] per muscle.
+    pub fn event_count(&self) -> usize {
+        2 + EVENTS_PER_MUSCLE * self.params.muscles.len()
+    }
+
+    /// The event indicators at (t, y) into `z` (length
+    /// [`AnkleSystem::event_count`]): every switch of the right-hand side
+    /// as a function that is > 0 on one side and <= 0 on the other
+    /// ([`crate::mtu::MTU_SWITCHES`]; each formulation documents its
+    /// slots). `z[0]` = theta - min and `z[1]` = max - theta of the fitted
+    /// angle range (MODEL.md 3: the paths continue linearly beyond it). A
+    /// disabled muscle's slots hold 1.
+    pub fn event_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
+        let r = &self.params.angle_range;
+        z[0] = y[THETA] - r.min;
+        z[1] = r.max - y[THETA];
+        for (i, zi) in z[2..].chunks_exact_mut(EVENTS_PER_MUSCLE).enumerate() {
+            if !self.params.muscles[i].enabled {
+                zi.fill(1.0);
+                continue;
+            }
+            let s = self.muscle_state(i, y);
+            zi[..MTU_SWITCHES].copy_from_slice(&s.switches);
+            let (u, _) = self.inputs.excitation_at(i, t);
+            let a = y[activation_index(i)];
+            zi[MTU_SWITCHES..].copy_from_slice(&self.muscles[i].activation_switches(u, a));
+        }
+    }
+
+    /// The nominal magnitude of state `k`, for error control: 1 rad,
+    /// 1 rad/s, activation 1, fiber length L0.
+    pub fn nominal(&self, k: usize) -> f64 {
+        if k < muscle_offset(0) {
+            return 1.0;
+        }
+        let i = (k - muscle_offset(0)) / 2;
+        if k == fiber_length_index(i) {
+            self.params.muscles[i].optimal_fiber_length
+        } else {
+            1.0
+        }
     }
 
     /// The Jacobian (stored), df/dt into `dfdt` and, when asked, f into
@@ -344,15 +382,19 @@ impl AnkleSystem {
                 seed(y[OMEGA], ANGULAR_VELOCITY),
             );
             let moment_i = s.moment;
-            let rate_lm = if self.fiber_length_is_state() {
+            let rate_lm = if self.fiber_length_is_state(i) {
                 s.fiber_velocity
             } else {
                 MuscleDual::from(0.0)
             };
             self.observe(i, s.guards);
             let (u, du_dt) = self.inputs.excitation_at(i, t);
-            dfdt[ia] = self.activation_rate_du(u, y[ia]) * du_dt;
-            let rate_a = self.activation_rate(u, a);
+            if du_dt != 0.0 {
+                // d(da/dt)/du from a dual number seeded in u.
+                let du = self.muscles[i].activation_rate(Dual64::new(u, 1.0), Dual64::from(y[ia]));
+                dfdt[ia] = du.eps * du_dt;
+            }
+            let rate_a = self.muscles[i].activation_rate(MuscleDual::from(u), a);
             if let Some(f) = dydt.as_deref_mut() {
                 f[ia] = rate_a.re;
                 f[il] = rate_lm.re;
@@ -390,32 +432,62 @@ impl AnkleSystem {
     }
 }
 
+/// Records in `observed` which guards acted in one evaluation of muscle `i`.
+fn observe(observed: &mut Observed, i: usize, guards: Guards) {
+    let g = &mut observed.guards[i];
+    g.force_velocity_clamped |= guards.force_velocity_clamped;
+    g.fiber_at_min_length |= guards.fiber_at_min_length;
+}
+
+/// The muscles' rates (da/dt, dLM/dt) into `dydt` at state `y` and
+/// excitations `u(i)`, in any scalar; returns their total moment. A
+/// disabled muscle is out of the network: frozen (rates 0), exerting
+/// nothing. `visit` sees each enabled muscle's evaluation.
+fn muscle_rates<S: Scalar>(
+    muscles: &[AnyMuscle],
+    params: &ModelParams,
+    y: &[S],
+    u: impl Fn(usize) -> S,
+    dydt: &mut [S],
+    mut visit: impl FnMut(usize, &MuscleState<S>),
+) -> S {
+    let mut moment = c::<S>(0.0);
+    for (i, m) in muscles.iter().enumerate() {
+        let (ia, il) = (activation_index(i), fiber_length_index(i));
+        if !params.muscles[i].enabled {
+            dydt[ia] = c(0.0);
+            dydt[il] = c(0.0);
+            continue;
+        }
+        let s = m.evaluate(y[ia], y[il], y[THETA], y[OMEGA]);
+        visit(i, &s);
+        dydt[ia] = m.activation_rate(u(i), y[ia]);
+        dydt[il] = if m.fiber_length_is_state() {
+            s.fiber_velocity
+        } else {
+            c(0.0)
+        };
+        moment += s.moment;
+    }
+    moment
+}
+
 impl StiffSystem for AnkleSystem {
     fn dim(&self) -> usize {
         self.state_dim()
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
-        let mut moment = 0.0;
-        for i in 0..self.params.muscles.len() {
-            let (ia, il) = (activation_index(i), fiber_length_index(i));
-            if !self.params.muscles[i].enabled {
-                // A disabled muscle is out of the network: frozen, exerting nothing.
-                dydt[ia] = 0.0;
-                dydt[il] = 0.0;
-                continue;
-            }
-            let s = self.muscle_state(i, y);
-            self.observe(i, s.guards);
-            let (u, _) = self.inputs.excitation_at(i, t);
-            dydt[ia] = self.activation_rate(u, y[ia]);
-            dydt[il] = if self.fiber_length_is_state() {
-                s.fiber_velocity
-            } else {
-                0.0
-            };
-            moment += s.moment;
-        }
+        let inputs = &self.inputs;
+        let observed = &mut self.observed;
+        let moment = muscle_rates::<f64>(
+            &self.muscles,
+            &self.params,
+            y,
+            |i| inputs.excitation_at(i, t).0,
+            dydt,
+            |i, s| observe(observed, i, s.guards),
+        );
         (dydt[THETA], dydt[OMEGA]) = self.joint_rates(t, y, moment);
     }
 

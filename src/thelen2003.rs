@@ -28,8 +28,7 @@
 //! -FT·dlMT/dq to its coordinate.
 
 use crate::geometry::AngleRange;
-use crate::muscle::{Guards, MuscleState};
-use crate::params::MuscleParams;
+use crate::mtu::{Guards, MuscleModel, MuscleParams, MuscleState, ACTIVATION_SWITCHES};
 use crate::scalar::{c, max_re, Scalar};
 
 /// The properties of OpenSim's `Thelen2003Muscle` that the ankle uses, named
@@ -293,12 +292,11 @@ pub fn clamp_activation<S: Scalar>(a: S, p: &ThelenParams) -> S {
 /// da/dt = (u - a)/tau with tau = Tact·(0.5 + 1.5·a) when u > a, else
 /// tau = Tdeact/(0.5 + 1.5·a). The steady state for a constant u is
 /// a = clamp(u).
-pub fn activation_rate<S: Scalar>(u: f64, a: S, p: &ThelenParams) -> S {
-    let lo = p.minimum_activation;
-    let u = u.clamp(lo, 1.0);
+pub fn activation_rate<S: Scalar>(u: S, a: S, p: &ThelenParams) -> S {
+    let u = clamp_activation(u, p);
     let a = clamp_activation(a, p);
     let k = a * 1.5 + 0.5;
-    let tau = if u > a.re() {
+    let tau = if u.re() > a.re() {
         k * p.activation_time_constant
     } else {
         k.recip() * p.deactivation_time_constant
@@ -449,7 +447,8 @@ pub fn musculotendon<S: Scalar>(
 
     // calcFiberVelocityInfo.
     let ac = clamp_activation(a, p);
-    let fse = tendon_force_strain(lt / lts - 1.0, p);
+    let strain = lt / lts - 1.0;
+    let fse = tendon_force_strain(strain, p);
     let afalfv = fse / cos_phi - fpe;
     let (mut dlce_n, extrapolated) = fiber_velocity_normalized(ac, fal, afalfv, p);
     let mut fv = afalfv / (ac * fal);
@@ -457,7 +456,9 @@ pub fn musculotendon<S: Scalar>(
         force_velocity_clamped: extrapolated,
         fiber_at_min_length: false,
     };
-    // isFiberStateClamped: the raw state, not the clamped length.
+    // isFiberStateClamped: the raw state, not the clamped length; clamped
+    // <=> max(LM - LMmin, dlceN) <= 0.
+    let rest = (lm.re() - pen.minimum_fiber_length).max(dlce_n.re());
     let clamped = lm.re() <= pen.minimum_fiber_length && dlce_n.re() <= 0.0;
     if clamped {
         dlce_n = c(0.0);
@@ -469,6 +470,8 @@ pub fn musculotendon<S: Scalar>(
     // calcMuscleDynamicsInfo.
     let active = if clamped { c(0.0) } else { ac * fal * fv * f0 };
     let ft = fse * f0;
+    let afl = (ac * fal).re();
+    let e_toe = TendonCurve::of(p).e_toe;
     MuscleState {
         mtu_length: lmt,
         moment_arm: r,
@@ -481,6 +484,53 @@ pub fn musculotendon<S: Scalar>(
         tendon_force: ft,
         moment: r * ft,
         guards,
+        // Slots: the fiber above its minimum length (clampFiberLength and
+        // the pennation angle's cap), the passive curve on (l > 1), the
+        // tendon taut, the tendon past its toe region, calcdlceN's force
+        // above 0, below the extrapolation threshold, eccentric
+        // (fm > a·fal), the fiber state not clamped at the minimum.
+        switches: [
+            lm.re() - pen.minimum_fiber_length,
+            l.re() - 1.0,
+            strain.re(),
+            strain.re() - e_toe,
+            afalfv.re(),
+            afl * p.flen * p.fv_linear_extrap_threshold - afalfv.re(),
+            afalfv.re() - afl,
+            rest,
+        ],
+    }
+}
+
+/// OpenSim's Thelen2003Muscle (this module) as a [`MuscleModel`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThelenMuscle {
+    pub muscle: MuscleParams,
+    pub properties: ThelenParams,
+    pub range: AngleRange,
+}
+
+impl MuscleModel for ThelenMuscle {
+    fn evaluate<S: Scalar>(&self, a: S, lm: S, theta: S, _omega: S) -> MuscleState<S> {
+        musculotendon(&self.muscle, &self.properties, &self.range, a, lm, theta)
+    }
+
+    fn activation_rate<S: Scalar>(&self, u: S, a: S) -> S {
+        activation_rate(u, a, &self.properties)
+    }
+
+    /// Slots: the activation above its minimum (clampActivation), the
+    /// activating time constant (u > a), the excitation above the minimum
+    /// (its clamp). The upper clamps at 1 are not indicators: excitation
+    /// and activation reach 1 but never exceed it.
+    fn activation_switches(&self, u: f64, a: f64) -> [f64; ACTIVATION_SWITCHES] {
+        let lo = self.properties.minimum_activation;
+        let (uc, ac) = (u.clamp(lo, 1.0), a.clamp(lo, 1.0));
+        [a - lo, uc - ac, u - lo]
+    }
+
+    fn fiber_length_is_state(&self) -> bool {
+        true
     }
 }
 

@@ -308,7 +308,7 @@ fn dual_numbers_give_the_jacobian() {
         );
     }
     let g = gradient(&th::activation_rate(
-        1.0,
+        1.0.into(),
         seed(0.3, direction::ACTIVATION),
         &p,
     ));
@@ -378,7 +378,7 @@ impl StiffSystem for ThelenAnkle {
                 seed(y[il], FIBER_LENGTH),
                 seed(y[0], ANGLE),
             );
-            let ga = gradient(&th::activation_rate(self.u[i], a, &self.p));
+            let ga = gradient(&th::activation_rate(self.u[i].into(), a, &self.p));
             let gv = gradient(&s.fiber_velocity);
             let gm = gradient(&s.moment);
             j[(ia, ia)] = ga[ACTIVATION];
@@ -714,9 +714,9 @@ fn mixed_activation_rate<S: Scalar>(
     k: &MuscleConstants,
 ) -> S {
     if sw.activation {
-        ankle::activation::activation_rate(u, a, k.t_act, k.beta)
+        ankle::activation::activation_rate(S::from(u), a, k.t_act, k.beta)
     } else {
-        th::activation_rate(u, a, p)
+        th::activation_rate(S::from(u), a, p)
     }
 }
 
