@@ -27,6 +27,8 @@ struct Var {
     variability: String,
     start: Option<String>,
     declared_type: Option<String>,
+    /// The 1-based index of the state this variable is the derivative of.
+    derivative: Option<usize>,
 }
 
 fn attrs(e: &quick_xml::events::BytesStart) -> BTreeMap<String, String> {
@@ -47,7 +49,7 @@ fn camel(s: &str) -> String {
     let mut out = String::new();
     let mut up = true;
     for ch in s.chars() {
-        if ch == '.' || ch == '_' || ch == '[' || ch == ']' {
+        if matches!(ch, '.' | '_' | '[' | ']' | '(' | ')') {
             up = true;
         } else if up {
             out.extend(ch.to_uppercase());
@@ -93,6 +95,9 @@ fn main() {
     let mut model_identifier = None;
     let mut current: Option<BTreeMap<String, String>> = None;
     let mut section = String::new();
+    let mut me_model_identifier = None;
+    let mut event_indicators: Option<usize> = None;
+    let mut derivatives_idx: Vec<usize> = Vec::new();
     let mut outputs_idx: Vec<usize> = Vec::new();
     let mut initial_idx: Vec<usize> = Vec::new();
     let mut enum_items: BTreeMap<String, Vec<(String, i64)>> = BTreeMap::new();
@@ -106,8 +111,14 @@ fn main() {
                 let name = e.name().as_ref().to_string();
                 let a = attrs(&e);
                 match name.as_str() {
-                    "fmiModelDescription" => guid = a.get("guid").cloned(),
+                    "fmiModelDescription" => {
+                        guid = a.get("guid").cloned();
+                        event_indicators = a
+                            .get("numberOfEventIndicators")
+                            .map(|n| n.parse().expect("numberOfEventIndicators"));
+                    }
                     "CoSimulation" => model_identifier = a.get("modelIdentifier").cloned(),
+                    "ModelExchange" => me_model_identifier = a.get("modelIdentifier").cloned(),
                     "ScalarVariable" => current = Some(a),
                     "SimpleType" => simple_type = a.get("name").cloned(),
                     "Item" => {
@@ -135,6 +146,9 @@ fn main() {
                             variability: get("variability").unwrap_or_else(|| "continuous".into()),
                             start: a.get("start").cloned(),
                             declared_type: a.get("declaredType").cloned(),
+                            derivative: a
+                                .get("derivative")
+                                .map(|d| d.parse().expect("derivative index")),
                         });
                     }
                     "Outputs" | "InitialUnknowns" | "Derivatives" => section = name.clone(),
@@ -143,6 +157,7 @@ fn main() {
                         match section.as_str() {
                             "Outputs" => outputs_idx.push(i),
                             "InitialUnknowns" => initial_idx.push(i),
+                            "Derivatives" => derivatives_idx.push(i),
                             _ => {}
                         }
                     }
@@ -171,8 +186,41 @@ fn main() {
         }
     }
 
-    // ModelStructure must list exactly the outputs, and the outputs plus the
-    // calculated parameters as initial unknowns (FMI 2.0, section 2.2.8).
+    if me_model_identifier.as_ref() != Some(&model_identifier) {
+        fail("ModelExchange and CoSimulation must share one modelIdentifier (one binary)".into());
+    }
+    let event_indicators =
+        event_indicators.unwrap_or_else(|| fail("no numberOfEventIndicators".into()));
+
+    // The states, in the order ModelStructure/Derivatives lists their
+    // derivatives (FMI 2.0, section 2.2.8: that order is the state vector's).
+    let expect_der: Vec<usize> = (1..=vars.len())
+        .filter(|&i| vars[i - 1].derivative.is_some())
+        .collect();
+    let mut sorted_der = derivatives_idx.clone();
+    sorted_der.sort();
+    if sorted_der != expect_der {
+        fail(format!(
+            "ModelStructure/Derivatives must list the variables with a derivative attribute {expect_der:?}, it lists {derivatives_idx:?}"
+        ));
+    }
+    let state_idx: Vec<usize> = derivatives_idx
+        .iter()
+        .map(|&d| {
+            let s = vars[d - 1].derivative.unwrap();
+            if s == 0 || s > vars.len() || vars[s - 1].ty != "Real" {
+                fail(format!(
+                    "{}: derivative=\"{s}\" is not a Real variable",
+                    vars[d - 1].name
+                ));
+            }
+            s
+        })
+        .collect();
+
+    // ModelStructure must list exactly the outputs, and as initial unknowns
+    // the outputs, the calculated parameters, the states and their
+    // derivatives (FMI 2.0, section 2.2.8).
     let expect_out: Vec<usize> = (1..=vars.len())
         .filter(|&i| vars[i - 1].causality == "output")
         .collect();
@@ -181,7 +229,8 @@ fn main() {
             matches!(
                 vars[i - 1].causality.as_str(),
                 "output" | "calculatedParameter"
-            )
+            ) || state_idx.contains(&i)
+                || expect_der.contains(&i)
         })
         .collect();
     if outputs_idx != expect_out {
@@ -224,7 +273,14 @@ fn main() {
             }
         }
     }
+    // A muscle's variable `<key>.<field>`, or its derivative
+    // `der(<key>.<field>)` (field `der(<field>)`).
     let muscle_of = |name: &str| -> Option<(usize, String)> {
+        if let Some(inner) = name.strip_prefix("der(").and_then(|n| n.strip_suffix(')')) {
+            let (k, field) = inner.split_once('.')?;
+            let i = muscle_keys.iter().position(|m| m == k)?;
+            return Some((i, format!("der({field})")));
+        }
         let (k, field) = name.split_once('.')?;
         let i = muscle_keys.iter().position(|m| m == k)?;
         Some((i, field.to_string()))
@@ -267,6 +323,25 @@ fn main() {
         "/// The muscle keys, in declaration order.\npub const MUSCLE_KEYS: [&str; {}] = {:?};",
         muscle_keys.len(),
         muscle_keys
+    )
+    .unwrap();
+    writeln!(
+        out,
+        "/// numberOfEventIndicators.\npub const NUMBER_OF_EVENT_INDICATORS: usize = {event_indicators};"
+    )
+    .unwrap();
+    let vr_list = |idx: &[usize]| -> Vec<u32> { idx.iter().map(|&i| vars[i - 1].vr).collect() };
+    let state_names: Vec<&str> = state_idx
+        .iter()
+        .map(|&i| vars[i - 1].name.as_str())
+        .collect();
+    writeln!(
+        out,
+        "/// The continuous states' value references, in state-vector order.\npub const STATE_VRS: [u32; {n}] = {:?};\n/// Their names.\npub const STATE_NAMES: [&str; {n}] = {:?};\n/// The derivatives' value references, in the same order.\npub const DERIVATIVE_VRS: [u32; {n}] = {:?};",
+        vr_list(&state_idx),
+        state_names,
+        vr_list(&derivatives_idx),
+        n = state_idx.len()
     )
     .unwrap();
     writeln!(

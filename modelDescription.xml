@@ -2,12 +2,21 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="ankle"
-  guid="{fa6ea9cd-01a5-8eb3-e7bc-24f52a9d22bb}"
+  guid="{c739a790-b3c6-fa6c-8f90-bd719400c84f}"
   description="Muscle-driven human ankle: four Hill-type muscles (soleus, gastrocnemius medialis and lateralis, tibialis anterior) on a one-degree-of-freedom joint, after the thesis 'Application of Circuit Theory on Modeling of Lower Leg Muscles'"
   version="0.1.0"
   generationTool="ankle-fmu"
   variableNamingConvention="structured"
-  numberOfEventIndicators="0">
+  numberOfEventIndicators="46">
+  <ModelExchange
+    modelIdentifier="ankle"
+    needsExecutionTool="false"
+    completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="true"/>
   <CoSimulation
     modelIdentifier="ankle"
     needsExecutionTool="false"
@@ -19,7 +28,7 @@
     canNotUseMemoryManagementFunctions="true"
     canGetAndSetFMUstate="true"
     canSerializeFMUstate="true"
-    providesDirectionalDerivative="false"/>
+    providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1"/>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -31,6 +40,7 @@
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/></Unit>
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/><DisplayUnit name="deg/s" factor="57.29577951308232"/></Unit>
+    <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="ControlMode">
@@ -180,6 +190,18 @@
     <ScalarVariable name="ankle.moment" valueReference="62" description="Sum of the muscle moments, dorsiflexion positive" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
+    <ScalarVariable name="ankle.state.angle" valueReference="65" description="State: the ankle angle theta (in prescribedKinematics held at its initial value; the muscles follow ankle.angleIn)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg" nominal="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="ankle.state.angularVelocity" valueReference="66" description="State: the ankle angular velocity omega (in prescribedKinematics held at its initial value; the muscles follow ankle.angularVelocityIn)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" nominal="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(ankle.state.angle)" valueReference="67" description="dtheta/dt" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="37"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(ankle.state.angularVelocity)" valueReference="68" description="domega/dt" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="38"/>
+    </ScalarVariable>
     <ScalarVariable name="soleus.enabled" valueReference="100" description="Whether the soleus is in the network; a disabled muscle exerts nothing" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
@@ -257,6 +279,18 @@
     </ScalarVariable>
     <ScalarVariable name="soleus.moment" valueReference="142" description="Moment r*FT, dorsiflexion positive of the soleus" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="soleus.state.activation" valueReference="150" description="State: activation a of the soleus (held while the muscle is disabled)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1" nominal="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="soleus.state.fiberLength" valueReference="151" description="State: fiber length LM of the soleus (musculotendon mode; in fiberLength mode and while disabled held at its initial value, the fiber follows the joint)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(soleus.state.activation)" valueReference="152" description="da/dt of the soleus" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1/s" derivative="67"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(soleus.state.fiberLength)" valueReference="153" description="dLM/dt of the soleus (0 in fiberLength mode and while disabled)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="68"/>
     </ScalarVariable>
     <ScalarVariable name="gasmed.enabled" valueReference="200" description="Whether the gastrocnemius medialis is in the network; a disabled muscle exerts nothing" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
@@ -336,6 +370,18 @@
     <ScalarVariable name="gasmed.moment" valueReference="242" description="Moment r*FT, dorsiflexion positive of the gastrocnemius medialis" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
+    <ScalarVariable name="gasmed.state.activation" valueReference="250" description="State: activation a of the gastrocnemius medialis (held while the muscle is disabled)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1" nominal="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="gasmed.state.fiberLength" valueReference="251" description="State: fiber length LM of the gastrocnemius medialis (musculotendon mode; in fiberLength mode and while disabled held at its initial value, the fiber follows the joint)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="0.06"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(gasmed.state.activation)" valueReference="252" description="da/dt of the gastrocnemius medialis" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1/s" derivative="97"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(gasmed.state.fiberLength)" valueReference="253" description="dLM/dt of the gastrocnemius medialis (0 in fiberLength mode and while disabled)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="98"/>
+    </ScalarVariable>
     <ScalarVariable name="gaslat.enabled" valueReference="300" description="Whether the gastrocnemius lateralis is in the network; a disabled muscle exerts nothing" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
@@ -413,6 +459,18 @@
     </ScalarVariable>
     <ScalarVariable name="gaslat.moment" valueReference="342" description="Moment r*FT, dorsiflexion positive of the gastrocnemius lateralis" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="gaslat.state.activation" valueReference="350" description="State: activation a of the gastrocnemius lateralis (held while the muscle is disabled)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1" nominal="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="gaslat.state.fiberLength" valueReference="351" description="State: fiber length LM of the gastrocnemius lateralis (musculotendon mode; in fiberLength mode and while disabled held at its initial value, the fiber follows the joint)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="0.064"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(gaslat.state.activation)" valueReference="352" description="da/dt of the gastrocnemius lateralis" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1/s" derivative="127"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(gaslat.state.fiberLength)" valueReference="353" description="dLM/dt of the gastrocnemius lateralis (0 in fiberLength mode and while disabled)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="128"/>
     </ScalarVariable>
     <ScalarVariable name="tibant.enabled" valueReference="400" description="Whether the tibialis anterior is in the network; a disabled muscle exerts nothing" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
@@ -492,16 +550,24 @@
     <ScalarVariable name="tibant.moment" valueReference="442" description="Moment r*FT, dorsiflexion positive of the tibialis anterior" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
+    <ScalarVariable name="tibant.state.activation" valueReference="450" description="State: activation a of the tibialis anterior (held while the muscle is disabled)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1" nominal="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="tibant.state.fiberLength" valueReference="451" description="State: fiber length LM of the tibialis anterior (musculotendon mode; in fiberLength mode and while disabled held at its initial value, the fiber follows the joint)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="0.098"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(tibant.state.activation)" valueReference="452" description="da/dt of the tibialis anterior" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1/s" derivative="157"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(tibant.state.fiberLength)" valueReference="453" description="dLM/dt of the tibialis anterior (0 in fiberLength mode and while disabled)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="158"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="34"/>
       <Unknown index="35"/>
       <Unknown index="36"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
       <Unknown index="54"/>
       <Unknown index="55"/>
       <Unknown index="56"/>
@@ -511,55 +577,71 @@
       <Unknown index="60"/>
       <Unknown index="61"/>
       <Unknown index="62"/>
-      <Unknown index="76"/>
-      <Unknown index="77"/>
-      <Unknown index="78"/>
-      <Unknown index="79"/>
-      <Unknown index="80"/>
-      <Unknown index="81"/>
-      <Unknown index="82"/>
-      <Unknown index="83"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
       <Unknown index="84"/>
       <Unknown index="85"/>
       <Unknown index="86"/>
       <Unknown index="87"/>
       <Unknown index="88"/>
-      <Unknown index="102"/>
-      <Unknown index="103"/>
-      <Unknown index="104"/>
-      <Unknown index="105"/>
-      <Unknown index="106"/>
-      <Unknown index="107"/>
-      <Unknown index="108"/>
-      <Unknown index="109"/>
-      <Unknown index="110"/>
-      <Unknown index="111"/>
-      <Unknown index="112"/>
-      <Unknown index="113"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
       <Unknown index="114"/>
-      <Unknown index="128"/>
-      <Unknown index="129"/>
-      <Unknown index="130"/>
-      <Unknown index="131"/>
-      <Unknown index="132"/>
-      <Unknown index="133"/>
-      <Unknown index="134"/>
-      <Unknown index="135"/>
-      <Unknown index="136"/>
-      <Unknown index="137"/>
-      <Unknown index="138"/>
-      <Unknown index="139"/>
-      <Unknown index="140"/>
+      <Unknown index="115"/>
+      <Unknown index="116"/>
+      <Unknown index="117"/>
+      <Unknown index="118"/>
+      <Unknown index="119"/>
+      <Unknown index="120"/>
+      <Unknown index="121"/>
+      <Unknown index="122"/>
+      <Unknown index="123"/>
+      <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="144"/>
+      <Unknown index="145"/>
+      <Unknown index="146"/>
+      <Unknown index="147"/>
+      <Unknown index="148"/>
+      <Unknown index="149"/>
+      <Unknown index="150"/>
+      <Unknown index="151"/>
+      <Unknown index="152"/>
+      <Unknown index="153"/>
+      <Unknown index="154"/>
+      <Unknown index="155"/>
+      <Unknown index="156"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="39" dependencies="38"/>
+      <Unknown index="40" dependencies="31 37 38 67 68 97 98 127 128 157 158"/>
+      <Unknown index="69" dependencies="53 67"/>
+      <Unknown index="70" dependencies="32 33 37 38 67 68"/>
+      <Unknown index="99" dependencies="83 97"/>
+      <Unknown index="100" dependencies="32 33 37 38 97 98"/>
+      <Unknown index="129" dependencies="113 127"/>
+      <Unknown index="130" dependencies="32 33 37 38 127 128"/>
+      <Unknown index="159" dependencies="143 157"/>
+      <Unknown index="160" dependencies="32 33 37 38 157 158"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="12"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
       <Unknown index="36"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
       <Unknown index="54"/>
       <Unknown index="55"/>
       <Unknown index="56"/>
@@ -569,45 +651,65 @@
       <Unknown index="60"/>
       <Unknown index="61"/>
       <Unknown index="62"/>
-      <Unknown index="76"/>
-      <Unknown index="77"/>
-      <Unknown index="78"/>
-      <Unknown index="79"/>
-      <Unknown index="80"/>
-      <Unknown index="81"/>
-      <Unknown index="82"/>
-      <Unknown index="83"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
       <Unknown index="84"/>
       <Unknown index="85"/>
       <Unknown index="86"/>
       <Unknown index="87"/>
       <Unknown index="88"/>
-      <Unknown index="102"/>
-      <Unknown index="103"/>
-      <Unknown index="104"/>
-      <Unknown index="105"/>
-      <Unknown index="106"/>
-      <Unknown index="107"/>
-      <Unknown index="108"/>
-      <Unknown index="109"/>
-      <Unknown index="110"/>
-      <Unknown index="111"/>
-      <Unknown index="112"/>
-      <Unknown index="113"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
+      <Unknown index="97"/>
+      <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
       <Unknown index="114"/>
+      <Unknown index="115"/>
+      <Unknown index="116"/>
+      <Unknown index="117"/>
+      <Unknown index="118"/>
+      <Unknown index="119"/>
+      <Unknown index="120"/>
+      <Unknown index="121"/>
+      <Unknown index="122"/>
+      <Unknown index="123"/>
+      <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
       <Unknown index="128"/>
       <Unknown index="129"/>
       <Unknown index="130"/>
-      <Unknown index="131"/>
-      <Unknown index="132"/>
-      <Unknown index="133"/>
-      <Unknown index="134"/>
-      <Unknown index="135"/>
-      <Unknown index="136"/>
-      <Unknown index="137"/>
-      <Unknown index="138"/>
-      <Unknown index="139"/>
-      <Unknown index="140"/>
+      <Unknown index="144"/>
+      <Unknown index="145"/>
+      <Unknown index="146"/>
+      <Unknown index="147"/>
+      <Unknown index="148"/>
+      <Unknown index="149"/>
+      <Unknown index="150"/>
+      <Unknown index="151"/>
+      <Unknown index="152"/>
+      <Unknown index="153"/>
+      <Unknown index="154"/>
+      <Unknown index="155"/>
+      <Unknown index="156"/>
+      <Unknown index="157"/>
+      <Unknown index="158"/>
+      <Unknown index="159"/>
+      <Unknown index="160"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

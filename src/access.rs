@@ -7,8 +7,54 @@
 //! module checks values.
 
 use crate::params::{ActivationInit, ControlMode, FiberInit, JointMode, MuscleModel};
-use crate::simulation::Simulation;
-use crate::variables::{GlobalVar, MuscleVar, Var};
+use crate::simulation::{Known, Simulation, Unknown};
+use crate::system::{activation_index, fiber_length_index, OMEGA, THETA};
+use crate::variables::{Causality, GlobalVar, MuscleVar, Var};
+
+/// `var` as a known of a directional derivative: a state or an input.
+pub fn known_of(var: Var) -> Option<Known> {
+    if let Some(k) = state_index(var) {
+        return Some(Known::State(k));
+    }
+    match var {
+        Var::Muscle(i, MuscleVar::Excitation) => Some(Known::Excitation(i)),
+        Var::Global(GlobalVar::AnkleExternalMoment) => Some(Known::ExternalMoment),
+        Var::Global(GlobalVar::AnkleAngleIn) => Some(Known::AngleIn),
+        Var::Global(GlobalVar::AnkleAngularVelocityIn) => Some(Known::AngularVelocityIn),
+        _ => None,
+    }
+}
+
+/// `var` as an unknown of a directional derivative: a state derivative or
+/// an output.
+pub fn unknown_of(var: Var, causality: Causality) -> Option<Unknown> {
+    match derivative_index(var) {
+        Some(k) => Some(Unknown::Derivative(k)),
+        None => (causality == Causality::Output).then_some(Unknown::Output(var)),
+    }
+}
+
+/// The index in the state vector of the state variable `var`.
+pub fn state_index(var: Var) -> Option<usize> {
+    match var {
+        Var::Global(GlobalVar::AnkleStateAngle) => Some(THETA),
+        Var::Global(GlobalVar::AnkleStateAngularVelocity) => Some(OMEGA),
+        Var::Muscle(i, MuscleVar::StateActivation) => Some(activation_index(i)),
+        Var::Muscle(i, MuscleVar::StateFiberLength) => Some(fiber_length_index(i)),
+        _ => None,
+    }
+}
+
+/// The index in the state vector of the state whose derivative `var` is.
+pub fn derivative_index(var: Var) -> Option<usize> {
+    match var {
+        Var::Global(GlobalVar::DerAnkleStateAngle) => Some(THETA),
+        Var::Global(GlobalVar::DerAnkleStateAngularVelocity) => Some(OMEGA),
+        Var::Muscle(i, MuscleVar::DerStateActivation) => Some(activation_index(i)),
+        Var::Muscle(i, MuscleVar::DerStateFiberLength) => Some(fiber_length_index(i)),
+        _ => None,
+    }
+}
 
 /// A variable's value at the API (Enumerations are Integers).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -118,6 +164,12 @@ impl Simulation {
                 GlobalVar::AnkleAngle => Real(o.joint.angle),
                 GlobalVar::AnkleAngularVelocity => Real(o.joint.angular_velocity),
                 GlobalVar::AnkleMoment => Real(o.joint.moment),
+                GlobalVar::AnkleStateAngle | GlobalVar::AnkleStateAngularVelocity => {
+                    Real(self.state()[state_index(var).unwrap_or(THETA)])
+                }
+                GlobalVar::DerAnkleStateAngle | GlobalVar::DerAnkleStateAngularVelocity => {
+                    Real(self.derivative(derivative_index(var).unwrap_or(THETA)))
+                }
             },
             Var::Muscle(i, f) => {
                 let m = &p.muscles[i];
@@ -149,6 +201,10 @@ impl Simulation {
                     MuscleVar::PennationAngle => Real(mo.pennation_angle),
                     MuscleVar::MomentArm => Real(mo.moment_arm),
                     MuscleVar::Moment => Real(mo.moment),
+                    MuscleVar::StateActivation => Real(self.state()[activation_index(i)]),
+                    MuscleVar::StateFiberLength => Real(self.state()[fiber_length_index(i)]),
+                    MuscleVar::DerStateActivation => Real(self.derivative(activation_index(i))),
+                    MuscleVar::DerStateFiberLength => Real(self.derivative(fiber_length_index(i))),
                 }
             }
         }
@@ -234,6 +290,10 @@ impl Simulation {
                         self.set_angular_velocity_in(x);
                     }
                     GlobalVar::MusclesHillBrel
+                    | GlobalVar::AnkleStateAngle
+                    | GlobalVar::AnkleStateAngularVelocity
+                    | GlobalVar::DerAnkleStateAngle
+                    | GlobalVar::DerAnkleStateAngularVelocity
                     | GlobalVar::AnkleAngle
                     | GlobalVar::AnkleAngularVelocity
                     | GlobalVar::AnkleMoment => return Err(SetError::NotSettable),
@@ -273,7 +333,11 @@ impl Simulation {
                     | MuscleVar::MtuLength
                     | MuscleVar::PennationAngle
                     | MuscleVar::MomentArm
-                    | MuscleVar::Moment => return Err(SetError::NotSettable),
+                    | MuscleVar::Moment
+                    | MuscleVar::StateActivation
+                    | MuscleVar::StateFiberLength
+                    | MuscleVar::DerStateActivation
+                    | MuscleVar::DerStateFiberLength => return Err(SetError::NotSettable),
                 }
             }
         }

@@ -1,12 +1,13 @@
-//! The ankle as the FMI layer's [`CoSimModel`]: variables by value
-//! reference, initialization and stepping of a [`Simulation`].
+//! The ankle as the FMI layer's model ([`FmuModel`], [`CoSimulation`],
+//! [`ModelExchange`]): variables by value reference, initialization,
+//! stepping, and the equations of a [`Simulation`].
 
-use crate::access::{SetWarning, Value};
+use crate::access::{known_of, unknown_of, SetWarning, Value};
 use crate::fmi2::logger::Category;
-use crate::fmi2::model::{CoSimModel, Log, StepFailure};
+use crate::fmi2::model::{CoSimulation, FmuModel, Log, ModelExchange, StepFailure};
 use crate::init::FiberStart;
 use crate::params::ModelParams;
-use crate::simulation::{Simulation, DEFAULT_TOLERANCE};
+use crate::simulation::{Scratch, Simulation, Unknown, DEFAULT_TOLERANCE};
 use crate::variables::{self, Causality, GlobalVar, Var, VarInfo};
 use bincode::Options;
 use std::cell::RefCell;
@@ -42,6 +43,13 @@ pub struct AnkleFmu {
     /// not one per output.
     #[serde(skip)]
     preview: RefCell<Option<Result<Simulation, String>>>,
+    /// Whether the outputs must be recomputed before they are read (Model
+    /// Exchange: the importer set states, time or inputs).
+    #[serde(default)]
+    outputs_stale: bool,
+    /// Buffers for the equations and directional derivatives.
+    #[serde(skip)]
+    scratch: Scratch,
 }
 
 impl AnkleFmu {
@@ -74,6 +82,37 @@ impl AnkleFmu {
             Err(msg) => Err(msg.clone()),
         }
     }
+
+    /// Runs `f` on the initialized simulation: the running one, or before
+    /// initialization the preview of what initialization would give.
+    fn evaluated<R>(
+        &mut self,
+        f: impl FnOnce(&mut Simulation, &mut Scratch) -> R,
+    ) -> Result<R, String> {
+        if self.phase == Phase::Running {
+            if self.outputs_stale {
+                self.sim.refresh_outputs(&mut self.scratch);
+                self.outputs_stale = false;
+            }
+            return Ok(f(&mut self.sim, &mut self.scratch));
+        }
+        let (sim, start) = (&self.sim, self.start_time);
+        let preview = self.preview.get_mut().get_or_insert_with(|| {
+            let mut s = sim.clone();
+            s.initialize(start).map_err(|e| e.to_string())?;
+            Ok(s)
+        });
+        match preview {
+            Ok(s) => Ok(f(s, &mut self.scratch)),
+            Err(msg) => Err(msg.clone()),
+        }
+    }
+}
+
+/// The variable with value reference `vr`, mapped by `of`, or a message.
+fn lookup<T>(vr: u32, of: fn(&VarInfo) -> Option<T>, what: &str) -> Result<T, String> {
+    let var = variables::lookup(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
+    of(var).ok_or_else(|| format!("{} (value reference {vr}) is not {what}", var.name))
 }
 
 /// Whether `var` is one of the inputs that prescribe the joint's motion.
@@ -84,7 +123,7 @@ fn prescribes_kinematics(var: &VarInfo) -> bool {
     )
 }
 
-impl CoSimModel for AnkleFmu {
+impl FmuModel for AnkleFmu {
     const GUID: &'static str = variables::GUID;
 
     fn instantiate() -> Self {
@@ -102,6 +141,8 @@ impl CoSimModel for AnkleFmu {
             phase: Phase::Configuring,
             start_time: 0.0,
             preview: RefCell::new(None),
+            outputs_stale: false,
+            scratch: Scratch::default(),
         }
     }
 
@@ -111,10 +152,14 @@ impl CoSimModel for AnkleFmu {
     }
 
     #[inline]
-    fn get(&self, var: &VarInfo) -> Result<Value, String> {
-        let needs_state = matches!(var.causality, Causality::Output);
+    fn get(&mut self, var: &VarInfo) -> Result<Value, String> {
+        let needs_state = matches!(var.causality, Causality::Output | Causality::Local);
         if needs_state && self.phase == Phase::Configuring {
             return self.preview_value(var);
+        }
+        if self.outputs_stale && var.causality == Causality::Output {
+            self.sim.refresh_outputs(&mut self.scratch);
+            self.outputs_stale = false;
         }
         Ok(self.sim.get(var.var))
     }
@@ -219,10 +264,100 @@ impl CoSimModel for AnkleFmu {
         Ok(m)
     }
 
+    fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), String> {
+        const UNKNOWN: &str = "a state derivative or an output";
+        const KNOWN: &str = "a state or an input";
+        // Check everything first, so a refused call writes nothing.
+        for &vr in unknowns {
+            lookup(vr, |v| unknown_of(v.var, v.causality), UNKNOWN)?;
+        }
+        for &vr in knowns {
+            lookup(vr, |v| known_of(v.var), KNOWN)?;
+        }
+        let k = knowns.iter().zip(dv_known).filter_map(|(&vr, &dv)| {
+            let known = lookup(vr, |v| known_of(v.var), KNOWN).ok()?;
+            Some((known, dv))
+        });
+        let u = unknowns
+            .iter()
+            .filter_map(|&vr| lookup(vr, |v| unknown_of(v.var, v.causality), UNKNOWN).ok());
+        self.evaluated(|sim, scratch| sim.directional_derivative(scratch, k, u, dv_unknown))
+    }
+}
+
+impl CoSimulation for AnkleFmu {
     fn do_step(&mut self, t: f64, h: f64, log: Log) -> Result<(), StepFailure> {
         let result = self.sim.step_to(t, t + h);
         self.sim
             .take_new_warnings(|msg| log(Category::Warning, msg));
         result.map_err(|e| StepFailure::Discard(e.to_string()))
+    }
+
+    fn output_derivative(&mut self, vr: u32) -> Result<f64, String> {
+        let unknown = lookup(vr, |v| unknown_of(v.var, v.causality), "an output")?;
+        let Unknown::Output(var) = unknown else {
+            return Err(format!("value reference {vr} is not an output"));
+        };
+        self.evaluated(|sim, scratch| sim.output_rate(scratch, var))
+    }
+}
+
+impl ModelExchange for AnkleFmu {
+    fn state_count(&self) -> usize {
+        self.sim.state().len()
+    }
+
+    fn event_count(&self) -> usize {
+        self.sim.event_count()
+    }
+
+    fn set_time(&mut self, t: f64) {
+        self.sim.set_time(t);
+        self.outputs_stale = true;
+    }
+
+    fn set_states(&mut self, x: &[f64]) {
+        self.sim.set_states(x);
+        self.outputs_stale = true;
+    }
+
+    fn states(&mut self, x: &mut [f64]) -> Result<(), String> {
+        self.evaluated(|sim, _| x.copy_from_slice(sim.state()))
+    }
+
+    fn nominals(&mut self, x: &mut [f64]) {
+        self.sim.nominals(x);
+    }
+
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
+        self.evaluated(|sim, scratch| sim.derivatives(scratch, dx))?;
+        finite("the derivatives", dx)
+    }
+
+    fn event_indicators(&mut self, z: &mut [f64]) -> Result<(), String> {
+        self.evaluated(|sim, scratch| sim.event_indicators(scratch, z))?;
+        finite("the event indicators", z)
+    }
+
+    fn completed_step(&mut self, log: Log) {
+        self.sim
+            .take_new_warnings(|msg| log(Category::Warning, msg));
+    }
+}
+
+/// Ok if every value of `x` is finite; otherwise a message naming `what`.
+fn finite(what: &str, x: &[f64]) -> Result<(), String> {
+    match x.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(format!(
+            "{what} are not finite at this state ([{k}] = {}); try a smaller step",
+            x[k]
+        )),
     }
 }

@@ -29,6 +29,25 @@ pub struct MuscleOutputs<S = f64> {
 }
 
 impl<S: Scalar> MuscleOutputs<S> {
+    /// Every field `x` (buffers).
+    pub fn filled(x: S) -> Self {
+        MuscleOutputs {
+            activation: x,
+            tendon_force: x,
+            fiber_force: x,
+            active_fiber_force: x,
+            passive_fiber_force: x,
+            fiber_length: x,
+            norm_fiber_length: x,
+            fiber_velocity: x,
+            tendon_length: x,
+            mtu_length: x,
+            pennation_angle: x,
+            moment_arm: x,
+            moment: x,
+        }
+    }
+
     /// The outputs of muscle `m` at activation `a` with evaluation `s`. A
     /// disabled muscle is out of the network: it exerts nothing; the path
     /// still follows the joint.

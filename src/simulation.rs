@@ -5,6 +5,10 @@
 //! `Simulation` plus FMI bookkeeping, many instances run side by side, and a
 //! saved state is a clone.
 
+mod exchange;
+
+pub use exchange::{Known, Scratch, Unknown};
+
 use crate::init::{initial_state, FiberStart};
 use crate::outputs::Outputs;
 use crate::params::{ControlMode, JointMode, ModelParams, ParamError};

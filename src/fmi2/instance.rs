@@ -1,25 +1,54 @@
-//! One FMU instance: the model, the FMI state, and the logger.
+//! One FMU instance: the model, the FMI state, and the logger, the same for
+//! both interfaces (the interface is a field, not a type).
 
 use super::logger::{Category, Logger};
-use super::model::CoSimModel;
+use super::model::FmuModel;
 use super::state::{allowed, State};
+
+/// Which FMI 2.0 interface an instance was instantiated for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    ModelExchange,
+    CoSimulation,
+}
+
+impl Interface {
+    /// The state fmi2ExitInitializationMode leads to.
+    pub fn initialized_state(self) -> State {
+        match self {
+            Interface::ModelExchange => State::EventMode,
+            Interface::CoSimulation => State::StepComplete,
+        }
+    }
+
+    /// Whether `s` is a state of this interface's state machine.
+    pub fn has(self, s: State) -> bool {
+        match s {
+            State::StepComplete | State::StepFailed => self == Interface::CoSimulation,
+            State::EventMode | State::ContinuousTimeMode => self == Interface::ModelExchange,
+            _ => true,
+        }
+    }
+}
 
 /// An FMU instance as the C API hands it out (boxed, behind `fmi2Component`).
 pub struct Instance<M> {
     pub model: M,
     pub state: State,
+    pub interface: Interface,
     pub logger: Logger,
     /// Time of the last completed communication point.
     pub last_successful_time: f64,
 }
 
-impl<M: CoSimModel> Instance<M> {
-    pub fn new(logger: Logger) -> Self {
+impl<M: FmuModel> Instance<M> {
+    pub fn new(logger: Logger, interface: Interface) -> Self {
         let model = M::instantiate();
         Instance {
             last_successful_time: model.time(),
             model,
             state: State::Instantiated,
+            interface,
             logger,
         }
     }

@@ -1,4 +1,13 @@
-//! The FMI 2.0 Co-Simulation C API: a thin layer over a [`CoSimModel`].
+//! The FMI 2.0 C API: a thin layer over a model ([`model::FmuModel`],
+//! [`model::CoSimulation`], [`model::ModelExchange`]).
+//!
+//! One instance type ([`Instance`]), one state table ([`state::allowed`])
+//! and one variable access path (`get_values`, `set_values`) serve both
+//! interfaces: this module holds the functions common to both and
+//! Co-Simulation's; [`me`] holds Model Exchange's. An FMI 3.0 layer would be
+//! a sibling module `fmi3` calling the same model traits, with its own
+//! entry points and state table entries; the instance, the logger and the
+//! snapshot code would move to a shared parent instead of being copied.
 //!
 //! Every exported function does the same few things, in the style of the
 //! FMI Reference FMUs: check the instance pointer, check the call against
@@ -12,6 +21,7 @@
 
 pub mod instance;
 pub mod logger;
+pub mod me;
 pub mod model;
 pub mod snapshot;
 pub mod state;
@@ -20,9 +30,9 @@ use crate::access::Value;
 use crate::fmu::AnkleFmu;
 use crate::variables::{Causality, VarInfo, VarType, Variability};
 use fmi_sys::fmi2::*;
-use instance::Instance;
+use instance::{Instance, Interface};
 use logger::{Category, Logger};
-use model::{CoSimModel, StepFailure};
+use model::{CoSimulation, FmuModel, StepFailure};
 use snapshot::Snapshot;
 use state::State;
 use std::ffi::{c_char, CStr};
@@ -39,7 +49,7 @@ const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 
 /// Runs `f` on the instance behind `c` if `function` is allowed in its
 /// state, catching panics.
-fn with_instance<M: CoSimModel>(
+fn with_instance<M: FmuModel>(
     c: fmi2Component,
     function: &str,
     f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
@@ -119,7 +129,7 @@ fn type_name(t: VarType) -> &'static str {
 
 /// Looks up `vr` and checks that it is of type `ty`.
 #[inline]
-fn variable<M: CoSimModel>(
+fn variable<M: FmuModel>(
     inst: &Instance<M>,
     function: &str,
     vr: u32,
@@ -137,7 +147,7 @@ fn variable<M: CoSimModel>(
 /// The message for [`variable`]'s refusals, kept out of its inlined fast path.
 #[cold]
 #[inline(never)]
-fn refuse_variable<M: CoSimModel>(
+fn refuse_variable<M: FmuModel>(
     inst: &Instance<M>,
     function: &str,
     vr: u32,
@@ -162,7 +172,7 @@ fn refuse_variable<M: CoSimModel>(
 // per-value path inlines into one loop (fmi2GetReal of every output after
 // every step is a fifth of an importer's cost otherwise).
 #[allow(clippy::too_many_arguments)]
-fn get_values<M: CoSimModel, T>(
+fn get_values<M: FmuModel, T>(
     c: fmi2Component,
     function: &str,
     vr: *const fmi2ValueReference,
@@ -223,7 +233,7 @@ fn settable(var: &VarInfo, state: State) -> Result<(), String> {
     }
 }
 
-fn set_values<M: CoSimModel, T: Copy>(
+fn set_values<M: FmuModel, T: Copy>(
     c: fmi2Component,
     function: &str,
     vr: *const fmi2ValueReference,
@@ -289,7 +299,7 @@ fn set_values<M: CoSimModel, T: Copy>(
     })
 }
 
-fn refuse<M: CoSimModel>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
+fn refuse<M: FmuModel>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
     with_instance::<M>(c, function, |inst| {
         inst.error(function, why);
         ERROR
@@ -341,11 +351,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if instance_name.is_null() || name.is_empty() {
             return fail("instanceName must be a non-empty string");
         }
-        if fmu_type != fmi2Type_fmi2CoSimulation {
-            return fail(
-                "this FMU implements Co-Simulation only (fmuType must be fmi2CoSimulation)",
-            );
-        }
+        #[allow(non_upper_case_globals)]
+        let interface = match fmu_type {
+            fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
+            fmi2Type_fmi2ModelExchange => Interface::ModelExchange,
+            t => {
+                return fail(&format!(
+                    "fmuType = {t} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                ))
+            }
+        };
         match c_str(fmu_guid) {
             Some(g) if g == Model::GUID => {}
             Some(g) => {
@@ -356,7 +371,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             }
             None => return fail("fmuGUID is null"),
         }
-        let inst: Box<Instance<Model>> = Box::new(Instance::new(logger));
+        let inst: Box<Instance<Model>> = Box::new(Instance::new(logger, interface));
         Box::into_raw(inst) as fmi2Component
     });
     result.unwrap_or(std::ptr::null_mut())
@@ -465,7 +480,7 @@ pub extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
         };
         match inst.model.exit_initialization(&mut log) {
             Ok(()) => {
-                inst.state = State::StepComplete;
+                inst.state = inst.interface.initialized_state();
                 inst.last_successful_time = inst.model.time();
                 if warned {
                     WARNING
@@ -658,6 +673,16 @@ pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2
             );
             return ERROR;
         };
+        if !inst.interface.has(snap.state) {
+            inst.error(
+                "fmi2SetFMUstate",
+                &format!(
+                    "the state was saved in {} by an instance of the other interface; refused",
+                    snap.state.name()
+                ),
+            );
+            return ERROR;
+        }
         inst.model = snap.model.clone();
         inst.state = snap.state;
         inst.last_successful_time = snap.last_successful_time;
@@ -785,18 +810,36 @@ pub extern "C" fn fmi2DeSerializeFMUstate(
 #[no_mangle]
 pub extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
-    _v_unknown: *const fmi2ValueReference,
-    _n_unknown: usize,
-    _v_known: *const fmi2ValueReference,
-    _n_known: usize,
-    _dv_known: *const fmi2Real,
-    _dv_unknown: *mut fmi2Real,
+    v_unknown: *const fmi2ValueReference,
+    n_unknown: usize,
+    v_known: *const fmi2ValueReference,
+    n_known: usize,
+    dv_known: *const fmi2Real,
+    dv_unknown: *mut fmi2Real,
 ) -> fmi2Status {
-    refuse::<Model>(
-        c,
-        "fmi2GetDirectionalDerivative",
-        "directional derivatives are not provided (providesDirectionalDerivative = false)",
-    )
+    const F: &str = "fmi2GetDirectionalDerivative";
+    with_instance::<Model>(c, F, |inst| {
+        let (Some(unknowns), Some(knowns), Some(dk), Some(du)) = (
+            slice(v_unknown, n_unknown),
+            slice(v_known, n_known),
+            slice(dv_known, n_known),
+            slice_mut(dv_unknown, n_unknown),
+        ) else {
+            inst.error(F, "null array with a size > 0");
+            return ERROR;
+        };
+        if let Some(x) = dk.iter().find(|x| !x.is_finite()) {
+            inst.error(F, &format!("dvKnown holds {x}, not finite; refused"));
+            return ERROR;
+        }
+        match inst.model.directional_derivative(unknowns, knowns, dk, du) {
+            Ok(()) => OK,
+            Err(msg) => {
+                inst.error(F, &msg);
+                ERROR
+            }
+        }
+    })
 }
 
 #[no_mangle]
@@ -864,16 +907,39 @@ pub extern "C" fn fmi2SetRealInputDerivatives(
 #[no_mangle]
 pub extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *mut fmi2Real,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
 ) -> fmi2Status {
-    refuse::<Model>(
-        c,
-        "fmi2GetRealOutputDerivatives",
-        "output derivatives are not provided (maxOutputDerivativeOrder = 0)",
-    )
+    const F: &str = "fmi2GetRealOutputDerivatives";
+    with_instance::<Model>(c, F, |inst| {
+        let (Some(vrs), Some(orders), Some(out)) =
+            (slice(vr, nvr), slice(order, nvr), slice_mut(value, nvr))
+        else {
+            inst.error(F, "null vr, order or value array with nvr > 0");
+            return ERROR;
+        };
+        for ((&r, &k), o) in vrs.iter().zip(orders).zip(out.iter_mut()) {
+            if k != 1 {
+                inst.error(
+                    F,
+                    &format!(
+                        "value reference {r}: order = {k} refused; maxOutputDerivativeOrder is 1"
+                    ),
+                );
+                return ERROR;
+            }
+            match inst.model.output_derivative(r) {
+                Ok(x) => *o = x,
+                Err(msg) => {
+                    inst.error(F, &msg);
+                    return ERROR;
+                }
+            }
+        }
+        OK
+    })
 }
 
 /// How far `currentCommunicationPoint` may be from the FMU's time (relative
@@ -1082,7 +1148,10 @@ mod tests {
     #[test]
     fn a_panic_in_the_model_is_caught_and_answered_with_fatal() {
         let logger = Logger::new(None, std::ptr::null_mut(), "panic", false);
-        let c = Box::into_raw(Box::new(Instance::<Model>::new(logger))) as fmi2Component;
+        let c = Box::into_raw(Box::new(Instance::<Model>::new(
+            logger,
+            Interface::CoSimulation,
+        ))) as fmi2Component;
         let status = with_instance::<Model>(c, "fmi2Reset", |_| panic!("deliberate"));
         assert_eq!(status, FATAL);
         // Fatal: nothing but fmi2FreeInstance is accepted any more.

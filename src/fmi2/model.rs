@@ -1,5 +1,11 @@
 //! What the FMI layer needs from a model: the only coupling between
 //! [`super`] and the ankle. Another model is another implementation.
+//!
+//! [`FmuModel`] is what both interfaces use (variables, initialization,
+//! saved states, directional derivatives); [`CoSimulation`] adds stepping
+//! and [`ModelExchange`] the equations. An FMI 3.0 layer would call the
+//! same traits (its getters, setters and derivative calls map onto these
+//! methods one to one).
 
 use super::logger::Category;
 use crate::access::Value;
@@ -18,7 +24,7 @@ pub enum StepFailure {
 }
 
 /// A Co-Simulation model behind the generic FMI 2.0 layer.
-pub trait CoSimModel: Sized + Clone {
+pub trait FmuModel: Sized + Clone {
     /// The GUID compiled into the binary (from modelDescription.xml).
     const GUID: &'static str;
 
@@ -30,7 +36,7 @@ pub trait CoSimModel: Sized + Clone {
 
     /// The value of `var`. In initialization mode outputs are the initial
     /// values the current parameters and inputs give.
-    fn get(&self, var: &VarInfo) -> Result<Value, String>;
+    fn get(&mut self, var: &VarInfo) -> Result<Value, String>;
 
     /// Sets `var`, already checked by the FMI layer for type, causality,
     /// variability, finiteness and enumeration items. `Ok(Some(w))`: set with
@@ -56,13 +62,54 @@ pub trait CoSimModel: Sized + Clone {
     /// The model's current time.
     fn time(&self) -> f64;
 
-    /// Advances from `t` (the current time) by `h`.
-    fn do_step(&mut self, t: f64, h: f64, log: Log) -> Result<(), StepFailure>;
-
     /// The model's complete state as bytes (for fmi2SerializeFMUstate).
     fn serialize(&self) -> Result<Vec<u8>, String>;
 
-    /// A model from [`CoSimModel::serialize`]'s bytes, checked for
+    /// A model from [`FmuModel::serialize`]'s bytes, checked for
     /// consistency; refused with a message otherwise.
     fn deserialize(bytes: &[u8]) -> Result<Self, String>;
+
+    /// fmi2GetDirectionalDerivative: `dv_unknown` = J·`dv_known` with J the
+    /// partial derivatives of the unknowns (state derivatives, outputs) with
+    /// respect to the knowns (states, inputs) at the current point. Value
+    /// references are the model's to check; sizes are checked by the layer.
+    fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), String>;
+}
+
+/// Co-Simulation: the model integrates itself between communication points.
+pub trait CoSimulation: FmuModel {
+    /// Advances from `t` (the current time) by `h`.
+    fn do_step(&mut self, t: f64, h: f64, log: Log) -> Result<(), StepFailure>;
+
+    /// The first time derivative of output `vr` at the current communication
+    /// point (fmi2GetRealOutputDerivatives, order 1).
+    fn output_derivative(&mut self, vr: u32) -> Result<f64, String>;
+}
+
+/// Model Exchange: the importer integrates the model's equations.
+pub trait ModelExchange: FmuModel {
+    /// Number of continuous states (fixed for the instance).
+    fn state_count(&self) -> usize;
+    /// Number of event indicators (fixed for the instance).
+    fn event_count(&self) -> usize;
+    /// fmi2SetTime.
+    fn set_time(&mut self, t: f64);
+    /// fmi2SetContinuousStates with `x` checked for size and finiteness.
+    fn set_states(&mut self, x: &[f64]);
+    /// fmi2GetContinuousStates (`x` of [`ModelExchange::state_count`]).
+    fn states(&mut self, x: &mut [f64]) -> Result<(), String>;
+    /// fmi2GetNominalsOfContinuousStates.
+    fn nominals(&mut self, x: &mut [f64]);
+    /// fmi2GetDerivatives.
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), String>;
+    /// fmi2GetEventIndicators.
+    fn event_indicators(&mut self, z: &mut [f64]) -> Result<(), String>;
+    /// fmi2CompletedIntegratorStep: the one-time warnings that became due.
+    fn completed_step(&mut self, log: Log);
 }

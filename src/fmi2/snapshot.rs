@@ -19,7 +19,7 @@
 //!
 //! Bytes that fail any of these checks are refused and change nothing.
 
-use super::model::CoSimModel;
+use super::model::FmuModel;
 use super::state::{State, ANY_BUT_FATAL};
 
 /// The first bytes of every serialized state.
@@ -71,7 +71,7 @@ fn state_from_code(c: u8) -> Option<State> {
         .find(|s| *s as u8 == c && ANY_BUT_FATAL.contains(*s))
 }
 
-impl<M: CoSimModel> Snapshot<M> {
+impl<M: FmuModel> Snapshot<M> {
     /// The serialized form.
     pub fn serialize(&self) -> Result<Vec<u8>, String> {
         let payload = self.model.serialize()?;

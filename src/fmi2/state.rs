@@ -1,13 +1,21 @@
-//! The FMI 2.0 Co-Simulation state machine (FMI 2.0.4 specification,
-//! section 4.2.4): which function may be called in which state, as one table.
+//! The FMI 2.0 state machines of Co-Simulation (FMI 2.0.4 specification,
+//! section 4.2.4) and Model Exchange (section 3.2.3) as one table: which
+//! function may be called in which state. The two interfaces share the
+//! states before and after simulating; stepComplete and stepFailed belong to
+//! Co-Simulation, eventMode and continuousTimeMode to Model Exchange, so a
+//! function of one interface is refused in the other by the same table.
+//! An FMI 3.0 layer would add its states (configurationMode, ...) and its
+//! function names here and reuse the rest of the layer.
 
-/// The states of a Co-Simulation slave.
+/// The states of an FMU instance.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
     Instantiated,
     InitializationMode,
     StepComplete,
     StepFailed,
+    EventMode,
+    ContinuousTimeMode,
     Terminated,
     Error,
     Fatal,
@@ -15,17 +23,19 @@ pub enum State {
 
 impl State {
     /// Every state.
-    pub const ALL: [State; 7] = [
+    pub const ALL: [State; 9] = [
         State::Instantiated,
         State::InitializationMode,
         State::StepComplete,
         State::StepFailed,
+        State::EventMode,
+        State::ContinuousTimeMode,
         State::Terminated,
         State::Error,
         State::Fatal,
     ];
 
-    const fn bit(self) -> u8 {
+    const fn bit(self) -> u16 {
         1 << (self as u8)
     }
 
@@ -36,6 +46,8 @@ impl State {
             State::InitializationMode => "initializationMode",
             State::StepComplete => "stepComplete",
             State::StepFailed => "stepFailed",
+            State::EventMode => "eventMode",
+            State::ContinuousTimeMode => "continuousTimeMode",
             State::Terminated => "terminated",
             State::Error => "error",
             State::Fatal => "fatal",
@@ -45,7 +57,7 @@ impl State {
 
 /// A set of states.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct States(u8);
+pub struct States(u16);
 
 impl States {
     pub const fn of(states: &[State]) -> States {
@@ -88,7 +100,7 @@ pub fn allowed(function: &str) -> States {
         | "fmi2DeSerializeFMUstate" => ANY_BUT_FATAL,
         "fmi2SetupExperiment" | "fmi2EnterInitializationMode" => States::of(&[Instantiated]),
         "fmi2ExitInitializationMode" => States::of(&[InitializationMode]),
-        "fmi2Terminate" => States::of(&[StepComplete, StepFailed]),
+        "fmi2Terminate" => States::of(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]),
         "fmi2GetReal"
         | "fmi2GetInteger"
         | "fmi2GetBoolean"
@@ -97,16 +109,43 @@ pub fn allowed(function: &str) -> States {
             InitializationMode,
             StepComplete,
             StepFailed,
+            EventMode,
+            ContinuousTimeMode,
             Terminated,
             Error,
         ]),
-        "fmi2SetReal"
-        | "fmi2SetInteger"
-        | "fmi2SetBoolean"
-        | "fmi2SetString"
-        | "fmi2SetRealInputDerivatives" => {
+        "fmi2SetReal" | "fmi2SetInteger" | "fmi2SetBoolean" | "fmi2SetString" => States::of(&[
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            EventMode,
+            ContinuousTimeMode,
+        ]),
+        "fmi2SetRealInputDerivatives" => {
             States::of(&[Instantiated, InitializationMode, StepComplete])
         }
+        // Model Exchange.
+        "fmi2EnterEventMode" => States::of(&[EventMode, ContinuousTimeMode]),
+        "fmi2NewDiscreteStates" | "fmi2EnterContinuousTimeMode" => States::of(&[EventMode]),
+        "fmi2CompletedIntegratorStep" | "fmi2SetContinuousStates" => {
+            States::of(&[ContinuousTimeMode])
+        }
+        "fmi2SetTime" => States::of(&[EventMode, ContinuousTimeMode]),
+        "fmi2GetEventIndicators" | "fmi2GetContinuousStates" => States::of(&[
+            InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
+            Terminated,
+            Error,
+        ]),
+        "fmi2GetDerivatives" => States::of(&[EventMode, ContinuousTimeMode, Terminated, Error]),
+        "fmi2GetNominalsOfContinuousStates" => States::of(&[
+            Instantiated,
+            EventMode,
+            ContinuousTimeMode,
+            Terminated,
+            Error,
+        ]),
         "fmi2GetRealOutputDerivatives" => {
             States::of(&[StepComplete, StepFailed, Terminated, Error])
         }
