@@ -222,6 +222,19 @@ impl Simulation {
         self.solver.stats()
     }
 
+    /// Steps the integrator shortened to end at a switch of the equations
+    /// (an event indicator's sign change) since initialization.
+    pub fn events_located(&self) -> u64 {
+        self.solver.events_located()
+    }
+
+    /// Switch number `k` the integrator located (among the last few): its
+    /// time and the index of the event indicator
+    /// ([`crate::system::AnkleSystem`]'s layout).
+    pub fn located_event(&self, k: u64) -> Option<(f64, usize)> {
+        self.solver.located_event(k)
+    }
+
     /// Absolute tolerances per state: the relative tolerance times a nominal
     /// magnitude (1 rad, 1 rad/s, activation 1, fiber length L0).
     fn absolute_tolerances(&self) -> Vec<f64> {

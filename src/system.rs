@@ -296,18 +296,18 @@ impl AnkleSystem {
 
     /// Number of event indicators: the two ends of the fitted angle range,
     /// then [`EVENTS_PER_MUSCLE`] per muscle.
-    pub fn event_count(&self) -> usize {
+    fn events(&self) -> usize {
         2 + EVENTS_PER_MUSCLE * self.params.muscles.len()
     }
 
     /// The event indicators at (t, y) into `z` (length
-    /// [`AnkleSystem::event_count`]): every switch of the right-hand side
+    /// [`AnkleSystem::events`]): every switch of the right-hand side
     /// as a function that is > 0 on one side and <= 0 on the other
     /// ([`crate::mtu::MTU_SWITCHES`]; each formulation documents its
     /// slots). `z[0]` = theta - min and `z[1]` = max - theta of the fitted
     /// angle range (MODEL.md 3: the paths continue linearly beyond it). A
     /// disabled muscle's slots hold 1.
-    pub fn event_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
+    fn indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
         let r = &self.params.angle_range;
         z[0] = y[THETA] - r.min;
         z[1] = r.max - y[THETA];
@@ -505,6 +505,14 @@ impl StiffSystem for AnkleSystem {
 
     fn solve(&mut self, b: &mut [f64]) {
         self.jacobian.solve(b)
+    }
+
+    fn event_count(&self) -> usize {
+        self.events()
+    }
+
+    fn event_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
+        self.indicators(t, y, z)
     }
 }
 

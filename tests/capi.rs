@@ -25,10 +25,10 @@ fn instantiation_refuses_wrong_guid_type_and_null_arguments() {
     assert!(messages("wrong-guid")
         .iter()
         .any(|m| m.text.contains("GUID")));
-    assert!(Fmu::try_new("wrong-type", &guid(), fmi2Type_fmi2ModelExchange, true).is_none());
+    assert!(Fmu::try_new("wrong-type", &guid(), 7, true).is_none());
     assert!(messages("wrong-type")
         .iter()
-        .any(|m| m.text.contains("Co-Simulation")));
+        .any(|m| m.text.contains("fmuType")));
     let g = std::ffi::CString::new(guid()).unwrap();
     let cb = callbacks();
     unsafe {
@@ -504,7 +504,7 @@ fn eight_instances_on_eight_threads_equal_sequential_runs() {
 fn unsupported_functions_answer_error_with_a_message() {
     let f = case2_instance("unsupported", CASE2);
     let r = vr("ankle.moment");
-    let order = 1;
+    let order = 2;
     let mut v = 0.0;
     unsafe {
         assert_eq!(

@@ -144,7 +144,7 @@ impl Simulation {
     }
 
     /// The event indicators at the current time, state and inputs into `z`
-    /// ([`crate::system::AnkleSystem::event_indicators`]).
+    /// ([`crate::system::AnkleSystem::indicators`]).
     pub fn event_indicators(&self, scratch: &mut Scratch, z: &mut [f64]) {
         scratch.fit(self.y.len(), self.system.params.muscles.len());
         self.evaluation_point(&mut scratch.y);

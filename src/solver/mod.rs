@@ -55,4 +55,12 @@ pub trait StiffSystem {
     fn factor(&mut self, gamma_h: f64) -> bool;
     /// Solve `W x = b` in place with the last factorization.
     fn solve(&mut self, b: &mut [f64]);
+    /// Number of event indicators: functions of (t, y) whose sign change
+    /// marks a switch in `f` (a kink or a jump). The solver ends a step at
+    /// each sign change instead of stepping across it. Default: none.
+    fn event_count(&self) -> usize {
+        0
+    }
+    /// The event indicators at (t, y) into `z` (length `event_count`).
+    fn event_indicators(&self, _t: f64, _y: &[f64], _z: &mut [f64]) {}
 }

@@ -494,6 +494,25 @@ pub struct Rosenbrock {
     u: Vec<f64>,
     fu: Vec<f64>,
     y_new: Vec<f64>,
+    /// Event indicators at the step's start, at the end of the located
+    /// step's lower bracket, and at a trial end ([`StiffSystem::event_count`]
+    /// long; sized on the first call).
+    #[serde(skip)]
+    z0: Vec<f64>,
+    #[serde(skip)]
+    z_lo: Vec<f64>,
+    #[serde(skip)]
+    z_hi: Vec<f64>,
+    #[serde(skip)]
+    z_try: Vec<f64>,
+    /// Step-size brackets narrowed to an event, cumulative.
+    #[serde(skip)]
+    events_located: u64,
+    /// The last [`RECENT_EVENTS`] located events, by count modulo the
+    /// length: the time the step ended at and the index of the indicator
+    /// that changed sign (a fixed ring, so that recording never allocates).
+    #[serde(skip)]
+    recent_events: [(f64, usize); RECENT_EVENTS],
 }
 
 /// Outcome of one step attempt.
@@ -521,6 +540,12 @@ impl Rosenbrock {
             u: vec![0.0; dim],
             fu: vec![0.0; dim],
             y_new: vec![0.0; dim],
+            z0: Vec::new(),
+            z_lo: Vec::new(),
+            z_hi: Vec::new(),
+            z_try: Vec::new(),
+            events_located: 0,
+            recent_events: [(0.0, 0); RECENT_EVENTS],
         }
     }
 
@@ -634,6 +659,17 @@ impl Rosenbrock {
         }
         // Whether f0, J and f_t belong to (t, y).
         let mut jac_valid = true;
+        let events = self.settings.fixed_step.is_none() && sys.event_count() > 0;
+        if events {
+            let m = sys.event_count();
+            if self.z0.len() != m {
+                self.z0 = vec![0.0; m];
+                self.z_lo = vec![0.0; m];
+                self.z_hi = vec![0.0; m];
+                self.z_try = vec![0.0; m];
+            }
+            sys.event_indicators(t, y, &mut self.z0);
+        }
 
         let fixed = self.settings.fixed_step;
         let mut h = match (fixed, self.h_next) {
@@ -681,7 +717,25 @@ impl Rosenbrock {
                 Attempt::Failed => f64::INFINITY,
             };
 
+            let (mut h_step, mut t_new, mut last) = (h_step, t_new, last);
+            let mut at_event = false;
+            if err <= 1.0 && events {
+                if let Some(h_event) = self.locate_event(sys, t, h_step, y) {
+                    // The step ends just past the first switch; y_new is there.
+                    h_step = h_event;
+                    at_event = true;
+                    t_new = t + h_event;
+                    last = t_new >= t_end;
+                    if last {
+                        t_new = t_end;
+                    }
+                }
+            }
             if err <= 1.0 {
+                if events {
+                    // The indicators at the step's end start the next step.
+                    sys.event_indicators(t_new, &self.y_new, &mut self.z0);
+                }
                 if !last {
                     // f, J and f_t at the new point start the next step; a
                     // non-finite f there means the step left the domain:
@@ -706,7 +760,9 @@ impl Rosenbrock {
                 t = t_new;
                 self.stats.accepted += 1;
 
-                let h_cand = if fixed.is_some() {
+                let h_cand = if fixed.is_some() || at_event {
+                    // After an event the step ended early by choice, not by
+                    // the error: keep the proposal.
                     h
                 } else {
                     let fac_max = if rejected_last { 1.0 } else { FAC_MAX };
@@ -734,6 +790,105 @@ impl Rosenbrock {
                 };
                 h = h_step * fac;
             }
+        }
+    }
+
+    /// Number of steps that were shortened to end at an event.
+    pub fn events_located(&self) -> u64 {
+        self.events_located
+    }
+
+    /// Located event number `k` (counting from 0 since the integrator was
+    /// made), if it is among the last [`RECENT_EVENTS`]: the time the
+    /// shortened step ended at (just past the switch) and the index of the
+    /// indicator that changed sign.
+    pub fn located_event(&self, k: u64) -> Option<(f64, usize)> {
+        (k < self.events_located && self.events_located - k <= RECENT_EVENTS as u64)
+            .then(|| self.recent_events[k as usize % RECENT_EVENTS])
+    }
+
+    /// Whether an indicator at `z` is on the other side of zero than at the
+    /// step's start (`z > 0` versus `z <= 0`, FMI's convention).
+    fn crossed(z0: &[f64], z: &[f64]) -> bool {
+        z0.iter().zip(z).any(|(a, b)| (*a > 0.0) != (*b > 0.0))
+    }
+
+    /// After an accepted step of size `h` from (t, y) with its candidate in
+    /// `y_new`: if an event indicator changed sign over the step, the size
+    /// of a step from (t, y) that ends just past the first sign change
+    /// (within [`EVENT_TIME_TOLERANCE`]), with that step's end left in
+    /// `y_new`; None if no indicator changed sign.
+    ///
+    /// The crossing is bracketed between a step that crosses nothing and one
+    /// that crosses, and the bracket is narrowed by the secant through the
+    /// indicators that crossed (the earliest crossing of their linear
+    /// interpolants), halving instead when the secant makes little
+    /// progress. Each trial is a full step of the method from (t, y), reusing
+    /// f and J there, so the located end is as accurate as any step.
+    fn locate_event(
+        &mut self,
+        sys: &mut impl StiffSystem,
+        t: f64,
+        h: f64,
+        y: &[f64],
+    ) -> Option<f64> {
+        sys.event_indicators(t + h, &self.y_new, &mut self.z_hi);
+        if !Self::crossed(&self.z0, &self.z_hi) {
+            return None;
+        }
+        let (mut lo, mut hi) = (0.0, h);
+        self.z_lo.copy_from_slice(&self.z0);
+        let tol = EVENT_TIME_TOLERANCE * (1.0 + t.abs());
+        let mut halve = false;
+        // Whether y_new holds the step to `hi`.
+        let mut at_hi = true;
+        for _ in 0..MAX_EVENT_ITERATIONS {
+            if hi - lo <= tol {
+                break;
+            }
+            let secant = earliest_crossing(&self.z_lo, &self.z_hi, lo, hi);
+            let mid = if halve || !(secant > lo && secant < hi) {
+                0.5 * (lo + hi)
+            } else {
+                // Aim just past the estimate, so that the bracket closes
+                // from both sides.
+                (secant + 0.5 * tol).min(hi)
+            };
+            if !matches!(self.attempt(sys, t, mid, y), Attempt::Done(_)) {
+                break;
+            }
+            sys.event_indicators(t + mid, &self.y_new, &mut self.z_try);
+            let width = hi - lo;
+            if Self::crossed(&self.z0, &self.z_try) {
+                hi = mid;
+                std::mem::swap(&mut self.z_hi, &mut self.z_try);
+                at_hi = true;
+            } else {
+                lo = mid;
+                std::mem::swap(&mut self.z_lo, &mut self.z_try);
+                at_hi = false;
+            }
+            halve = hi - lo > 0.5 * width;
+        }
+        if !at_hi {
+            let _ = self.attempt(sys, t, hi, y);
+        }
+        let index = self
+            .z_lo
+            .iter()
+            .zip(&self.z_hi)
+            .position(|(a, b)| (*a > 0.0) != (*b > 0.0))
+            .unwrap_or(0);
+        self.recent_events[self.events_located as usize % RECENT_EVENTS] = (t + hi, index);
+        self.events_located += 1;
+        Some(hi)
+    }
+
+    /// One step attempt of size `h` from (t, y) (see [`Rosenbrock::step`]).
+    fn attempt(&mut self, sys: &mut impl StiffSystem, t: f64, h: f64, y: &[f64]) -> Attempt {
+        match self.dim {
+            10 => self.step::<10>(sys, t, h, t + h, y),
+            _ => self.step::<0>(sys, t, h, t + h, y),
         }
     }
 
@@ -926,6 +1081,24 @@ impl Rosenbrock {
 
 /// Step-size safety factor.
 const SAFETY: f64 = 0.9;
+/// Width (relative to 1 + |t|) to which a step's end is narrowed onto an
+/// event: the switch is located to about 1e-12 s.
+const EVENT_TIME_TOLERANCE: f64 = 1e-12;
+/// How many located events [`Rosenbrock::located_event`] remembers.
+pub const RECENT_EVENTS: usize = 16;
+/// Trial steps per located event at most (secant and halving: typically
+/// a handful).
+const MAX_EVENT_ITERATIONS: usize = 60;
+
+/// The earliest zero in (lo, hi) of the linear interpolants of the
+/// indicators that change sign between `z_lo` (at lo) and `z_hi` (at hi).
+fn earliest_crossing(z_lo: &[f64], z_hi: &[f64], lo: f64, hi: f64) -> f64 {
+    z_lo.iter()
+        .zip(z_hi)
+        .filter(|(a, b)| (**a > 0.0) != (**b > 0.0))
+        .map(|(a, b)| lo + (hi - lo) * a / (a - b))
+        .fold(hi, f64::min)
+}
 /// Smallest step-size ratio per step (also the shrink factor on failure).
 const FAC_MIN: f64 = 0.2;
 /// Largest step-size ratio per step.

@@ -1,0 +1,114 @@
+//! Event location in the FMU's own integrator (issue 12): the Co-Simulation
+//! error against a tight run follows the tolerance across the switches of
+//! the right-hand side (case 1: the fiber reaches its minimum length and the
+//! angle leaves the fitted range), at 0.1, 1 and 10 ms communication steps;
+//! and the located switch times agree between step sizes.
+
+use ankle::params::ModelParams;
+use ankle::simulation::Simulation;
+use ankle::solver::StiffSystem;
+
+/// Case 1 (MODEL.md 11): the soleus alone, u = 0.01 before 0.05 s, then 1.
+fn case1() -> Simulation {
+    let mut p = ModelParams::default();
+    p.muscles.iter_mut().skip(1).for_each(|m| m.enabled = false);
+    Simulation::new(p)
+}
+
+/// The angle at every communication point of case 1 with step `h` and
+/// relative tolerance `tol`, and the number of located events.
+fn run(h: f64, tol: f64) -> (Vec<f64>, u64) {
+    let mut sim = case1();
+    sim.set_tolerance(tol);
+    sim.set_excitation(0, 0.01);
+    sim.initialize(0.0).unwrap();
+    let n = (0.2 / h).round() as usize;
+    let mut angles = Vec::with_capacity(n);
+    for k in 0..n {
+        let t = k as f64 * h;
+        sim.set_excitation(0, if t < 0.05 - 1e-12 { 0.01 } else { 1.0 });
+        sim.step_to(t, t + h).unwrap();
+        angles.push(sim.state()[0]);
+    }
+    (angles, sim.events_located())
+}
+
+fn max_error(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn co_simulation_error_falls_with_the_tolerance_across_the_switches() {
+    for h in [1e-4f64, 1e-3, 1e-2] {
+        let (tight, _) = run(h, 1e-12);
+        let mut errors = Vec::new();
+        for tol in [1e-4, 1e-6, 1e-8] {
+            let (angles, events) = run(h, tol);
+            let e = max_error(&angles, &tight);
+            println!("case 1, step {h} s, tol {tol:e}: max angle error {e:.2e} rad, {events} located events");
+            assert!(events > 0, "no switch was located");
+            errors.push(e);
+        }
+        // The error stays within the tolerance (angles of about 2 rad,
+        // nominal 1) and does not grow as it tightens (before: 3.5e-5 rad at
+        // 0.1 ms steps for 1e-4 and 1e-6 alike, above the tolerance 1e-6).
+        for (e, tol) in errors.iter().zip([1e-4, 1e-6, 1e-8]) {
+            assert!(*e < 10.0 * tol, "h = {h}: {errors:?}");
+        }
+        assert!(
+            errors[1] <= errors[0] * 1.01 && errors[2] < errors[1],
+            "h = {h}: {errors:?}"
+        );
+    }
+}
+
+/// Every switch case 1 passes, as (time, indicator index), located by the
+/// integrator with communication step `h` and tolerance `tol`.
+fn switches(h: f64, tol: f64) -> Vec<(f64, usize)> {
+    let mut sim = case1();
+    sim.set_tolerance(tol);
+    sim.set_excitation(0, 0.01);
+    sim.initialize(0.0).unwrap();
+    let n = (0.2 / h).round() as usize;
+    let mut found: Vec<(f64, usize)> = Vec::new();
+    for k in 0..n {
+        let t = k as f64 * h;
+        sim.set_excitation(0, if t < 0.05 - 1e-12 { 0.01 } else { 1.0 });
+        sim.step_to(t, t + h).unwrap();
+        while let Some(e) = sim.located_event(found.len() as u64) {
+            found.push(e);
+        }
+    }
+    assert_eq!(found.len() as u64, sim.events_located());
+    found
+}
+
+/// Indicator 0: the angle at the lower end of the fitted range; 2 + 6:
+/// the soleus's LMmin rest (MODEL.md 6; [`ankle::mtu::MTU_SWITCHES`]).
+const ANGLE_RANGE_MIN: usize = 0;
+const SOLEUS_REST: usize = 2 + 6;
+
+#[test]
+fn switches_are_located_at_the_same_times_at_every_step_size() {
+    let reference = switches(1e-4, 1e-12);
+    println!("tight: {reference:?}");
+    let kinds: Vec<usize> = reference.iter().map(|e| e.1).collect();
+    assert!(kinds.contains(&ANGLE_RANGE_MIN), "{reference:?}");
+    assert!(kinds.contains(&SOLEUS_REST), "{reference:?}");
+    for h in [1e-4, 1e-3, 1e-2] {
+        for tol in [1e-6, 1e-8] {
+            let found = switches(h, tol);
+            println!("step {h} s, tol {tol:e}: {found:?}");
+            assert_eq!(found.len(), reference.len(), "{found:?}");
+            for (e, r) in found.iter().zip(&reference) {
+                assert_eq!(e.1, r.1);
+                // The angle moves at up to ~15 rad/s there, so an error of
+                // tol in the state is tol/15 s in time; slower indicators (the LMmin rest) more: 100·tol.
+                assert!((e.0 - r.0).abs() < 100.0 * tol, "{e:?} vs {r:?}");
+            }
+        }
+    }
+}
