@@ -102,6 +102,7 @@ def simulate_case(
     model_description=None,
     stop_time: float = STOP_TIME,
     input_signal=None,
+    **simulate_options,
 ):
     """Simulate a case and return fmpy's structured result array.
 
@@ -111,6 +112,8 @@ def simulate_case(
     start_values: further start values (they override the case's).
     output: variables to record (default: every output and input).
     input_signal: an fmpy input array to use instead of the case's CSV file.
+    simulate_options: passed on to fmpy's simulate_fmu (fmi_type =
+    "ModelExchange", solver = "CVode" or "Euler", step_size, ...).
     """
     from fmpy import read_model_description, simulate_fmu
 
@@ -129,6 +132,7 @@ def simulate_case(
         input=read_input(case) if input_signal is None else input_signal,
         output=output,
         model_description=model_description,
+        **simulate_options,
     )
 
 

@@ -34,11 +34,18 @@ def fmu_path():
     return path
 
 
-def fmu_run(case):
-    """The FMU's run of `case` in compare.py's columns."""
+def fmu_run(case, interface="CoSimulation"):
+    """The FMU's run of `case` in compare.py's columns, through `interface`
+    (Model Exchange: fmpy's CVode integrates the FMU's equations)."""
     r = run_case.simulate_case(
-        fmu_path(), case, step=1e-3, tolerance=1e-10, start_values={"muscleModel": THELEN2003}
+        fmu_path(), case, step=1e-3, tolerance=1e-10, start_values={"muscleModel": THELEN2003},
+        fmi_type=interface,
     )
+    if interface == "ModelExchange":
+        # Rows at the communication points only (fmpy adds rows at events).
+        keep = [i for i, t in enumerate(r["time"]) if abs(t * 1e3 - round(t * 1e3)) < 1e-6]
+        keep = [i for j, i in enumerate(keep) if j + 1 == len(keep) or r["time"][keep[j + 1]] != r["time"][i]]
+        r = r[keep]
     run = {"time": list(r["time"]), "theta": list(r["ankle.angle"]), "omega": list(r["ankle.angularVelocity"])}
     keys = ["soleus"] if case == 1 else A.KEYS
     for k in keys:
@@ -51,12 +58,14 @@ def fmu_run(case):
 _results = {}
 
 
+@pytest.mark.parametrize("interface", ["CoSimulation", "ModelExchange"])
 @pytest.mark.parametrize("case", [1, 2])
-def test_thelen2003_fmu_matches_opensim(case):
+def test_thelen2003_fmu_matches_opensim(case, interface):
     ref = compare.load_csv(HERE / "data" / f"opensim_case{case}.csv")
-    run = fmu_run(case)
+    run = fmu_run(case, interface)
     diffs = compare.differences(ref, run)
-    _results[case] = diffs
+    if interface == "CoSimulation":
+        _results[case] = diffs
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "fmu_vs_opensim.md").write_text(compare.markdown_table(dict(sorted(_results.items()))))
     print(compare.markdown_table({case: diffs}))
