@@ -5,9 +5,10 @@ use crate::access::{SetWarning, Value};
 use crate::fmi2::logger::Category;
 use crate::fmi2::model::{CoSimModel, Log, StepFailure};
 use crate::init::FiberStart;
-use crate::params::ModelParams;
-use crate::simulation::{Simulation, DEFAULT_TOLERANCE};
-use crate::variables::{self, Causality, GlobalVar, Var, VarInfo};
+use crate::params::{JointMode, ModelParams};
+use crate::simulation::{Simulation, DEFAULT_TOLERANCE, TOLERANCE_RANGE};
+use crate::system::Inputs;
+use crate::variables::{self, Causality, VarInfo};
 use bincode::Options;
 use std::cell::RefCell;
 
@@ -42,6 +43,10 @@ pub struct AnkleFmu {
     /// not one per output.
     #[serde(skip)]
     preview: RefCell<Option<Result<Simulation, String>>>,
+    /// The inputs as they were when the current fmi2SetXXX call began (see
+    /// [`CoSimModel::begin_set`]); scratch space, not part of the state.
+    #[serde(skip)]
+    inputs_before_set: Option<Inputs>,
 }
 
 impl AnkleFmu {
@@ -76,12 +81,12 @@ impl AnkleFmu {
     }
 }
 
-/// Whether `var` is one of the inputs that prescribe the joint's motion.
-fn prescribes_kinematics(var: &VarInfo) -> bool {
-    matches!(
-        var.var,
-        Var::Global(GlobalVar::AnkleAngleIn) | Var::Global(GlobalVar::AnkleAngularVelocityIn)
-    )
+impl AnkleFmu {
+    /// Whether setting inputs changes outputs at once: in prescribed
+    /// kinematics after initialization the angle inputs feed through.
+    fn feeds_through(&self) -> bool {
+        self.phase == Phase::Running && self.sim.joint_mode() == JointMode::PrescribedKinematics
+    }
 }
 
 impl CoSimModel for AnkleFmu {
@@ -102,6 +107,7 @@ impl CoSimModel for AnkleFmu {
             phase: Phase::Configuring,
             start_time: 0.0,
             preview: RefCell::new(None),
+            inputs_before_set: None,
         }
     }
 
@@ -119,13 +125,38 @@ impl CoSimModel for AnkleFmu {
         Ok(self.sim.get(var.var))
     }
 
+    fn begin_set(&mut self) {
+        if !self.feeds_through() {
+            return;
+        }
+        let inputs = self.sim.inputs();
+        match &mut self.inputs_before_set {
+            Some(before) => before.clone_from(inputs),
+            None => self.inputs_before_set = Some(inputs.clone()),
+        }
+    }
+
+    fn end_set(&mut self) -> Result<(), String> {
+        if !self.feeds_through() {
+            return Ok(());
+        }
+        // Direct feedthrough: outputs read next are at the new angle, and
+        // none of them may be non-finite.
+        if self.sim.apply_prescribed_kinematics().is_ok() {
+            return Ok(());
+        }
+        let (angle, omega) = (self.sim.inputs().angle, self.sim.inputs().angular_velocity);
+        if let Some(before) = &self.inputs_before_set {
+            self.sim.inputs_mut().clone_from(before);
+        }
+        Err(format!(
+            "ankle.angleIn = {angle} rad with ankle.angularVelocityIn = {omega} rad/s gives non-finite outputs (far outside any ankle's motion); refused, the inputs keep their values"
+        ))
+    }
+
     fn set(&mut self, var: &VarInfo, value: Value) -> Result<Option<String>, String> {
         self.forget_preview();
         let result = self.sim.set(var.var, value);
-        if result.is_ok() && self.phase == Phase::Running && prescribes_kinematics(var) {
-            // Direct feedthrough: outputs read next are at the new angle.
-            self.sim.apply_prescribed_kinematics();
-        }
         match result {
             Ok(None) => Ok(None),
             Ok(Some(SetWarning::Clamped { given, used })) => Ok(Some(format!(
@@ -143,11 +174,16 @@ impl CoSimModel for AnkleFmu {
             .map_err(|e| format!("derivative refused: {e:?}"))
     }
 
-    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) {
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) -> Option<String> {
         self.forget_preview();
-        self.sim
-            .set_tolerance(tolerance.unwrap_or(DEFAULT_TOLERANCE));
+        let given = tolerance.unwrap_or(DEFAULT_TOLERANCE);
+        let (lo, hi) = TOLERANCE_RANGE;
+        let used = given.clamp(lo, hi);
+        self.sim.set_tolerance(used);
         self.start_time = start_time;
+        (used != given).then(|| format!(
+            "tolerance = {given} is outside [{lo:e}, {hi}], the relative tolerances the integrator can honour; clamped to {used:e}"
+        ))
     }
 
     fn enter_initialization(&mut self) {}
@@ -182,6 +218,10 @@ impl CoSimModel for AnkleFmu {
         Ok(())
     }
 
+    fn is_initialized(&self) -> bool {
+        self.phase == Phase::Running
+    }
+
     fn time(&self) -> f64 {
         match self.phase {
             Phase::Configuring => self.start_time,
@@ -213,14 +253,40 @@ impl CoSimModel for AnkleFmu {
             ));
         }
         m.sim.refresh_derived();
-        if !m.sim.is_consistent() || !m.start_time.is_finite() {
-            return Err("serialized model state is inconsistent (sizes or values)".into());
+        let invalid = |why: String| format!("serialized model state is invalid: {why}");
+        if !m.start_time.is_finite() {
+            return Err(invalid(format!(
+                "start time {} is not finite",
+                m.start_time
+            )));
         }
+        // Every parameter as fmi2SetXXX checks it (finite; enumerations are
+        // items by their encoding).
+        for v in variables::VARIABLES.iter() {
+            let parameter = matches!(
+                v.causality,
+                Causality::Parameter | Causality::CalculatedParameter
+            );
+            if let (true, Value::Real(x)) = (parameter, m.sim.get(v.var)) {
+                if !x.is_finite() {
+                    return Err(invalid(format!("{} = {x} is not finite", v.name)));
+                }
+            }
+        }
+        let initialized = m.phase == Phase::Running;
+        if initialized && m.sim.time() < m.start_time {
+            return Err(invalid(format!(
+                "time {} is before the start time {}",
+                m.sim.time(),
+                m.start_time
+            )));
+        }
+        m.sim.check_restored(initialized).map_err(invalid)?;
         Ok(m)
     }
 
-    fn do_step(&mut self, t: f64, h: f64, log: Log) -> Result<(), StepFailure> {
-        let result = self.sim.step_to(t, t + h);
+    fn do_step(&mut self, t_end: f64, log: Log) -> Result<(), StepFailure> {
+        let result = self.sim.step_to(self.sim.time(), t_end);
         self.sim
             .take_new_warnings(|msg| log(Category::Warning, msg));
         result.map_err(|e| StepFailure::Discard(e.to_string()))

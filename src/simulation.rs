@@ -9,10 +9,17 @@ use crate::init::{initial_state, FiberStart};
 use crate::outputs::Outputs;
 use crate::params::{ControlMode, JointMode, ModelParams, ParamError};
 use crate::solver::{Rosenbrock, Settings, SolverError, Stats};
-use crate::system::{activation_index, fiber_length_index, AnkleSystem, OMEGA, THETA};
+use crate::system::{activation_index, fiber_length_index, AnkleSystem, Observed, OMEGA, THETA};
 
 /// Relative tolerance when the importer gives none (fmi2SetupExperiment).
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// The relative tolerances the integrator can honour: below 1e-12 the
+/// absolute tolerances derived from it (times L0, a few cm) approach the
+/// spacing of doubles and steps fail (5e-324 makes them 0); above 0.1 the
+/// error control no longer means anything. fmi2SetupExperiment clamps into
+/// this range with a warning.
+pub const TOLERANCE_RANGE: (f64, f64) = (1e-12, 0.1);
 
 /// Why a step could not be taken. The simulation is unchanged by a failed
 /// step: time, state and outputs are those of the last communication point.
@@ -68,6 +75,21 @@ struct Reported {
     fiber_at_min_length: Vec<bool>,
 }
 
+/// What a step saves before it starts, to put back if it fails: scratch
+/// space kept between steps so that a step allocates nothing. Not part of
+/// the simulation's state: not serialized, and equal to any other.
+#[derive(Clone, Debug, Default)]
+struct Saved {
+    outputs: Outputs,
+    observed: Observed,
+}
+
+impl PartialEq for Saved {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// A simulation of the ankle.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Simulation {
@@ -79,6 +101,8 @@ pub struct Simulation {
     outputs: Outputs,
     tolerance: f64,
     reported: Reported,
+    #[serde(skip)]
+    saved: Saved,
 }
 
 impl Simulation {
@@ -101,6 +125,10 @@ impl Simulation {
                 left_angle_range: false,
                 force_velocity_clamped: vec![false; n],
                 fiber_at_min_length: vec![false; n],
+            },
+            saved: Saved {
+                outputs: Outputs::new(n),
+                observed: system.observed.clone(),
             },
             system,
         }
@@ -180,13 +208,32 @@ impl Simulation {
     /// after setting the angle inputs are those at the new angle (the angle
     /// has direct feedthrough to lengths, forces and the moment). Does
     /// nothing in forward dynamics. Call only on an initialized simulation.
-    pub fn apply_prescribed_kinematics(&mut self) {
+    ///
+    /// No output may be non-finite, whatever computes it: if the prescribed
+    /// angle and velocity give a non-finite output (an angle of 1e305 rad
+    /// makes the path polynomials overflow), nothing changes and
+    /// [`StepError::NonFinite`] is returned; the caller refuses the inputs.
+    pub fn apply_prescribed_kinematics(&mut self) -> Result<(), StepError> {
         if self.system.forward_dynamics() {
-            return;
+            return Ok(());
         }
-        self.y[THETA] = self.system.inputs.angle;
-        self.y[OMEGA] = self.system.inputs.angular_velocity;
+        let (theta, omega) = (
+            self.system.inputs.angle,
+            self.system.inputs.angular_velocity,
+        );
+        if self.y[THETA] == theta && self.y[OMEGA] == omega {
+            return Ok(());
+        }
+        self.saved.outputs.clone_from(&self.outputs);
+        let old = (self.y[THETA], self.y[OMEGA]);
+        (self.y[THETA], self.y[OMEGA]) = (theta, omega);
         self.outputs.update(&self.system, &self.y);
+        if self.outputs.all_finite() {
+            return Ok(());
+        }
+        (self.y[THETA], self.y[OMEGA]) = old;
+        self.outputs.clone_from(&self.saved.outputs);
+        Err(StepError::NonFinite)
     }
 
     /// Sets the relative tolerance used from the next initialization on.
@@ -216,6 +263,14 @@ impl Simulation {
     /// Integrator work counters since initialization.
     pub fn solver_stats(&self) -> Stats {
         self.solver.stats()
+    }
+
+    /// The integrator settings [`Simulation::initialize`] gives.
+    fn solver_settings(&self) -> Settings {
+        let dim = self.system.state_dim();
+        let mut settings = Settings::new(dim, self.tolerance, self.tolerance);
+        settings.atol = self.absolute_tolerances();
+        settings
     }
 
     /// Absolute tolerances per state: the relative tolerance times a nominal
@@ -254,14 +309,13 @@ impl Simulation {
             });
         }
         let dim = y.len();
-        let mut settings = Settings::new(dim, self.tolerance, self.tolerance);
-        settings.atol = self.absolute_tolerances();
-        self.solver = Rosenbrock::new(dim, settings);
+        self.solver = Rosenbrock::new(dim, self.solver_settings());
         self.y = y;
         self.y_saved = self.y.clone();
         self.t = start_time;
         self.system.inputs.t_ref = start_time;
         self.outputs.update(&self.system, &self.y);
+        self.system.observe_solution(&self.y);
         // Parameters can each pass their checks and still be far outside any
         // physical range together (a ratio of 1e16, a coefficient of 1e300);
         // a non-finite start is refused rather than handed to the integrator.
@@ -279,32 +333,44 @@ impl Simulation {
 
     /// Advances from `t` (the current time, as the importer counts it) to
     /// `t_end`, each input following its value and derivative from `t`. On
-    /// error the simulation stays at the last communication point.
+    /// error the simulation stays at the last communication point: state,
+    /// outputs and what was observed for the warnings are as before.
     pub fn step_to(&mut self, t: f64, t_end: f64) -> Result<(), StepError> {
+        let t_saved = self.t;
         self.t = t;
         self.system.inputs.t_ref = t;
-        self.apply_prescribed_kinematics();
+        self.saved.outputs.clone_from(&self.outputs);
+        self.saved.observed.clone_from(&self.system.observed);
         self.y_saved.copy_from_slice(&self.y);
         let saved_solver_h = self.solver.step_proposal();
-        let result = self
-            .solver
-            .integrate(&mut self.system, self.t, t_end, &mut self.y);
-        if let Err(e) = result {
+        let result = self.integrate_to(t_end);
+        if result.is_err() {
+            self.t = t_saved;
+            self.system.inputs.t_ref = t_saved;
             self.y.copy_from_slice(&self.y_saved);
             self.solver.set_step_proposal(saved_solver_h);
-            return Err(StepError::Solver(e));
-        }
-        self.outputs.update(&self.system, &self.y);
-        if !self.outputs.all_finite() {
-            self.y.copy_from_slice(&self.y_saved);
-            self.solver.set_step_proposal(saved_solver_h);
-            self.outputs.update(&self.system, &self.y);
-            return Err(StepError::NonFinite);
+            self.outputs.clone_from(&self.saved.outputs);
+            self.system.observed.clone_from(&self.saved.observed);
+            return result;
         }
         let prescribed =
             (!self.system.forward_dynamics()).then_some((self.y[THETA], self.y[OMEGA]));
         self.system.inputs.advance_to(t_end, prescribed);
         self.t = t_end;
+        Ok(())
+    }
+
+    /// [`Simulation::step_to`]'s work from `self.t`, leaving the restoring
+    /// on failure to it.
+    fn integrate_to(&mut self, t_end: f64) -> Result<(), StepError> {
+        self.apply_prescribed_kinematics()?;
+        self.solver
+            .integrate(&mut self.system, self.t, t_end, &mut self.y)
+            .map_err(StepError::Solver)?;
+        self.outputs.update(&self.system, &self.y);
+        if !self.outputs.all_finite() {
+            return Err(StepError::NonFinite);
+        }
         Ok(())
     }
 
@@ -373,6 +439,56 @@ impl Simulation {
             && self.t.is_finite()
             && self.tolerance.is_finite()
             && self.tolerance > 0.0
+    }
+
+    /// The checks a deserialized simulation must pass before use: its bytes
+    /// come from outside and may have been edited (and re-checksummed), so
+    /// what the API would refuse is refused here too. Always: sizes, a
+    /// finite state, time and inputs, excitations in [0, 1], the tolerance
+    /// in [`TOLERANCE_RANGE`]. Once `initialized`: the parameters pass
+    /// [`ModelParams::validate`] (fmi2ExitInitializationMode's checks), the
+    /// integrator's settings are those the tolerance gives, the inputs
+    /// start at the current time, the prescribed angle inputs are the
+    /// state's, and the cached outputs are exactly those of the state.
+    pub fn check_restored(&self, initialized: bool) -> Result<(), String> {
+        if !self.is_consistent() {
+            return Err(
+                "sizes or values are inconsistent, or the state or time is not finite".into(),
+            );
+        }
+        let (lo, hi) = TOLERANCE_RANGE;
+        if !(lo..=hi).contains(&self.tolerance) {
+            return Err(format!(
+                "tolerance {} is outside [{lo:e}, {hi}]",
+                self.tolerance
+            ));
+        }
+        if !initialized {
+            return Ok(());
+        }
+        self.system.params.validate().map_err(|e| e.to_string())?;
+        if *self.solver.settings() != self.solver_settings() {
+            return Err("the integrator settings are not those of the tolerance".into());
+        }
+        if self.system.inputs.t_ref != self.t {
+            return Err("the inputs do not start at the current time".into());
+        }
+        let prescribed = !self.system.forward_dynamics();
+        let (theta, omega) = (
+            self.system.inputs.angle,
+            self.system.inputs.angular_velocity,
+        );
+        if prescribed && (self.y[THETA] != theta || self.y[OMEGA] != omega) {
+            return Err(
+                "the prescribed angle inputs are not the state's angle and velocity".into(),
+            );
+        }
+        let mut outputs = self.outputs.clone();
+        outputs.update(&self.system, &self.y);
+        if !(self.outputs.all_finite() && outputs == self.outputs) {
+            return Err("the cached outputs are not those of the state".into());
+        }
+        Ok(())
     }
 
     /// The system (for tests and tools that evaluate the right-hand side).

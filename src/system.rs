@@ -84,14 +84,23 @@ impl Inputs {
     }
 
     /// Muscle `i`'s excitation at `t` and its time derivative there: the
-    /// line from `t_ref`, clamped to [0, 1] (where it is clamped the
-    /// derivative is 0).
+    /// line from `t_ref`, clamped to [0, 1]. Where it is clamped the
+    /// derivative is 0, also on the bound itself when the line points out
+    /// of [0, 1] (the derivative from the right: an excitation held at 1
+    /// with a rising line is constant, and the integrator must not see the
+    /// line's slope there).
+    ///
+    /// A line that leaves [0, 1] within the smallest time step the
+    /// integrator can resolve at `t` (16 ulp of t) is at its bound already:
+    /// a derivative of 1e300 is a jump, and its slope must not reach the
+    /// integrator either.
     pub fn excitation_at(&self, i: usize, t: f64) -> (f64, f64) {
         let du = self.excitation_rate[i];
         let u = self.excitation[i] + du * (t - self.t_ref);
-        if u < 0.0 {
+        let ahead = u + du * (16.0 * f64::EPSILON * t.abs());
+        if u < 0.0 || ahead < 0.0 || (u <= 0.0 && du <= 0.0) {
             (0.0, 0.0)
-        } else if u > 1.0 {
+        } else if u > 1.0 || ahead > 1.0 || (u >= 1.0 && du >= 0.0) {
             (1.0, 0.0)
         } else {
             (u, du)
@@ -273,19 +282,26 @@ impl AnkleSystem {
         )
     }
 
-    /// Records which guards acted in one evaluation of muscle `i`.
-    fn observe(&mut self, i: usize, guards: Guards) {
-        let g = &mut self.observed.guards[i];
-        g.force_velocity_clamped |= guards.force_velocity_clamped;
-        g.fiber_at_min_length |= guards.fiber_at_min_length;
-    }
-
-    /// theta' and omega' given the muscles' total moment (and records
-    /// whether the angle is outside the fitted range).
-    fn joint_rates(&mut self, t: f64, y: &[f64], moment: f64) -> (f64, f64) {
+    /// Records which guards act at the accepted solution `y` and whether
+    /// its angle is outside the fitted range (for the one-time warnings:
+    /// trial stages and rejected steps, which may wander far, are not seen).
+    pub fn observe_solution(&mut self, y: &[f64]) {
+        for i in 0..self.params.muscles.len() {
+            if !self.params.muscles[i].enabled {
+                continue;
+            }
+            let guards = self.muscle_state(i, y).guards;
+            let g = &mut self.observed.guards[i];
+            g.force_velocity_clamped |= guards.force_velocity_clamped;
+            g.fiber_at_min_length |= guards.fiber_at_min_length;
+        }
         if !self.params.angle_range.contains(y[THETA]) {
             self.observed.left_angle_range = true;
         }
+    }
+
+    /// theta' and omega' given the muscles' total moment.
+    fn joint_rates(&self, t: f64, y: &[f64], moment: f64) -> (f64, f64) {
         let omega_rate = if self.forward_dynamics() {
             angular_acceleration(
                 moment,
@@ -349,7 +365,6 @@ impl AnkleSystem {
             } else {
                 MuscleDual::from(0.0)
             };
-            self.observe(i, s.guards);
             let (u, du_dt) = self.inputs.excitation_at(i, t);
             dfdt[ia] = self.activation_rate_du(u, y[ia]) * du_dt;
             let rate_a = self.activation_rate(u, a);
@@ -406,7 +421,6 @@ impl StiffSystem for AnkleSystem {
                 continue;
             }
             let s = self.muscle_state(i, y);
-            self.observe(i, s.guards);
             let (u, _) = self.inputs.excitation_at(i, t);
             dydt[ia] = self.activation_rate(u, y[ia]);
             dydt[il] = if self.fiber_length_is_state() {
@@ -433,6 +447,10 @@ impl StiffSystem for AnkleSystem {
 
     fn solve(&mut self, b: &mut [f64]) {
         self.jacobian.solve(b)
+    }
+
+    fn accepted(&mut self, _t: f64, y: &[f64]) {
+        self.observe_solution(y);
     }
 }
 

@@ -131,20 +131,28 @@ fn fixed_parameters_after_initialization_and_outputs_are_refused() {
     let f = Fmu::new("fixed");
     assert_eq!(f.set_real("foot.inertia", 0.02), OK);
     f.init(1e-6);
+    let saved = f.get_state();
     assert_eq!(f.set_real("foot.inertia", 0.03), ERROR);
     assert!(
         f.last_message().contains("foot.inertia") && f.last_message().contains("fixed parameter")
     );
     assert_eq!(f.get_real("foot.inertia"), 0.02);
+    f.restore_after_error(saved);
     assert_eq!(f.set_real("ankle.angle", 0.1), ERROR);
     assert!(f.last_message().contains("output"));
+    f.restore_after_error(saved);
     assert_eq!(f.set_real("muscles.hillBrel", 1.0), ERROR);
+    f.restore_after_error(saved);
     assert_eq!(f.set_int("controlMode", 2), ERROR);
+    f.restore_after_error(saved);
+    f.free_state(saved);
 }
 
 #[test]
 fn non_finite_values_are_refused_and_change_nothing() {
     let f = Fmu::new("nan");
+    assert_eq!(f.enter(), OK);
+    let saved = f.get_state();
     for (name, bad) in [
         ("soleus.excitation", f64::NAN),
         ("ankle.externalMoment", f64::INFINITY),
@@ -159,6 +167,7 @@ fn non_finite_values_are_refused_and_change_nothing() {
             before.to_bits(),
             "{name} changed"
         );
+        f.restore_after_error(saved);
     }
     // A refused array call changes nothing, not even its valid elements.
     let vrs = [vr("soleus.excitation"), vr("tibant.excitation")];
@@ -168,6 +177,9 @@ fn non_finite_values_are_refused_and_change_nothing() {
         ERROR
     );
     assert_eq!(f.enter_peek("soleus.excitation"), 0.01);
+    assert_eq!(f.get_real("tibant.excitation"), 0.01);
+    f.restore_after_error(saved);
+    f.free_state(saved);
 }
 
 trait Peek {
@@ -204,27 +216,34 @@ fn excitation_outside_range_is_clamped_with_a_warning() {
 fn unknown_references_wrong_types_and_null_arrays() {
     let f = Fmu::new("refs");
     f.init(1e-6);
+    let saved = f.get_state();
     let mut x = 0.0;
     let bad = 999_999u32;
     assert_eq!(unsafe { lib().fmi2GetReal(f.c, &bad, 1, &mut x) }, ERROR);
     assert!(f.last_message().contains("unknown value reference 999999"));
+    f.restore_after_error(saved);
     let cm = vr("controlMode");
     assert_eq!(unsafe { lib().fmi2GetReal(f.c, &cm, 1, &mut x) }, ERROR);
     assert!(f.last_message().contains("controlMode") && f.last_message().contains("Integer"));
+    f.restore_after_error(saved);
     assert_eq!(
         unsafe { lib().fmi2GetReal(f.c, std::ptr::null(), 1, &mut x) },
         ERROR
     );
+    f.restore_after_error(saved);
     assert_eq!(
         unsafe { lib().fmi2GetReal(f.c, &cm, 1, std::ptr::null_mut()) },
         ERROR
     );
+    f.restore_after_error(saved);
     assert_eq!(
         unsafe { lib().fmi2GetReal(f.c, std::ptr::null(), 0, std::ptr::null_mut()) },
         OK
     );
     let mut s: fmi2String = std::ptr::null();
     assert_eq!(unsafe { lib().fmi2GetString(f.c, &cm, 1, &mut s) }, ERROR);
+    f.restore_after_error(saved);
+    f.free_state(saved);
     let mut i = 0;
     assert_eq!(unsafe { lib().fmi2GetInteger(f.c, &cm, 1, &mut i) }, OK);
     assert_eq!(i, 1);
@@ -237,19 +256,26 @@ fn enumerations_refuse_values_that_are_not_items() {
     assert!(f
         .last_message()
         .contains("1 (musculotendon), 2 (fiberLength)"));
+    assert_eq!(f.fmi_state(), "error");
+    assert_eq!(unsafe { lib().fmi2Reset(f.c) }, OK);
     assert_eq!(f.set_int("controlMode", 2), OK);
 }
 
 #[test]
 fn bad_step_sizes_and_times_are_refused_and_the_instance_goes_on() {
     let f = case2_instance("steps", CASE2);
+    let saved = f.get_state();
     for h in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
         assert_eq!(f.do_step(0.0, h), ERROR, "h = {h}");
         assert!(f.last_message().contains("communicationStepSize"));
+        f.restore_after_error(saved);
     }
     assert_eq!(f.do_step(0.5, 1e-3), ERROR);
     assert!(f.last_message().contains("currentCommunicationPoint"));
+    f.restore_after_error(saved);
     assert_eq!(f.do_step(f64::NAN, 1e-3), ERROR);
+    f.restore_after_error(saved);
+    f.free_state(saved);
     assert_eq!(f.do_step(0.0, 1e-3), OK);
     assert!(f.get_real("ankle.angle") > 0.0);
     let mut t = 0.0;
@@ -311,13 +337,17 @@ fn meaningless_parameters_are_refused_at_exit_with_their_name_and_value() {
         assert_eq!(f.enter(), OK);
         let good = f.get_real(name);
         assert_eq!(f.set_real(name, value), OK);
+        let saved = f.get_state();
         assert_eq!(f.exit(), ERROR, "{name}");
         assert!(
             f.last_message().contains(expect),
             "{name}: {}",
             f.last_message()
         );
-        // Still in initialization mode: fix it and go on.
+        // The error state; the state saved in initialization mode brings
+        // the instance back there: fix it and go on.
+        f.restore_after_error(saved);
+        f.free_state(saved);
         assert_eq!(f.set_real(name, good), OK);
         assert_eq!(f.exit(), OK, "{}", f.last_message());
         assert_eq!(f.do_step(0.0, 1e-3), OK);
@@ -373,6 +403,7 @@ fn reset_returns_to_the_start_values() {
 fn debug_logging_categories_are_honoured() {
     let f = Fmu::new("logging");
     f.init(1e-6);
+    let saved = f.get_state();
     let count = || f.messages().len();
     let n0 = count();
     unsafe {
@@ -391,6 +422,8 @@ fn debug_logging_categories_are_honoured() {
         let bad = [c"noSuchCategory".as_ptr()];
         assert_eq!(lib().fmi2SetDebugLogging(f.c, 1, 1, bad.as_ptr()), ERROR);
     }
+    f.restore_after_error(saved);
+    f.free_state(saved);
     assert_eq!(f.set_real("soleus.excitation", 2.0), WARNING);
     assert!(f.last_message().contains("clamped"));
     // Messages reach printf-style loggers as finished text: no conversion specifiers.
@@ -450,6 +483,7 @@ fn corrupt_serialized_states_are_refused_and_change_nothing() {
             f.last_message()
         );
         assert_eq!(f.get_real("ankle.angle"), angle);
+        f.restore_after_error(s);
     }
     // A GUID from another build: rewrite it and fix the checksum.
     let mut other = good.clone();
@@ -461,6 +495,7 @@ fn corrupt_serialized_states_are_refused_and_change_nothing() {
     let (st, _) = f.deserialize(&other);
     assert_eq!(st, ERROR);
     assert!(f.last_message().contains("GUID"), "{}", f.last_message());
+    f.restore_after_error(s);
     // The instance goes on from where it was.
     assert_eq!(f.do_step(0.01, 1e-3), OK);
     f.free_state(s);

@@ -126,6 +126,7 @@ fn set_derivative(f: &Fmu, name: &str, order: i32, d: f64) -> fmi2Status {
 #[test]
 fn input_derivatives_are_refused_for_other_orders_and_non_inputs() {
     let f = case2_instance("derivative-refusals", CASE2);
+    let saved = f.get_state();
     let cases = [
         ("soleus.excitation", 2, 1.0, "order = 2"),
         ("soleus.excitation", 0, 1.0, "order = 0"),
@@ -140,9 +141,11 @@ fn input_derivatives_are_refused_for_other_orders_and_non_inputs() {
             msg.contains(name) && msg.contains(why),
             "{name}: message {msg:?} should say {why:?}"
         );
+        f.restore_after_error(saved);
     }
     // A Boolean is refused by type.
     assert_eq!(set_derivative(&f, "soleus.enabled", 1, 1.0), ERROR);
+    f.restore_after_error(saved);
     // Refused calls changed nothing: the run equals a fresh one.
     let g = case2_instance("derivative-refusals-ref", CASE2);
     assert_eq!(
@@ -150,6 +153,8 @@ fn input_derivatives_are_refused_for_other_orders_and_non_inputs() {
         run_case2(&g, 0.0, 0.02, CASE2)
     );
     // A mixed call with one bad entry sets nothing either.
+    f.free_state(saved);
+    let saved = f.get_state();
     let vrs = [vr("tibant.excitation"), vr("ankle.moment")];
     let orders = [1, 1];
     let ds = [-10.0, 0.0];
@@ -157,6 +162,8 @@ fn input_derivatives_are_refused_for_other_orders_and_non_inputs() {
         lib().fmi2SetRealInputDerivatives(f.c, vrs.as_ptr(), 2, orders.as_ptr(), ds.as_ptr())
     };
     assert_eq!(st, ERROR);
+    f.restore_after_error(saved);
+    f.free_state(saved);
     assert_eq!(f.do_step(0.02, 1e-3), OK);
     assert_eq!(g.do_step(0.02, 1e-3), OK);
     assert_eq!(f.get_reals(&output_vrs()), g.get_reals(&output_vrs()));
@@ -302,6 +309,8 @@ fn joint_mode_is_fixed_and_checked() {
     let f = Fmu::new("joint-mode");
     assert_eq!(f.set_int("jointMode", 3), ERROR);
     assert!(f.last_message().contains("prescribedKinematics"));
+    assert_eq!(f.fmi_state(), "error");
+    assert_eq!(unsafe { lib().fmi2Reset(f.c) }, OK);
     f.init(1e-6);
     assert_eq!(f.set_int("jointMode", 2), ERROR);
     assert!(f.last_message().contains("fixed parameter"));

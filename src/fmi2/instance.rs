@@ -11,6 +11,8 @@ pub struct Instance<M> {
     pub logger: Logger,
     /// Time of the last completed communication point.
     pub last_successful_time: f64,
+    /// fmi2SetupExperiment's stop time, if defined: no step ends after it.
+    pub stop_time: Option<f64>,
 }
 
 impl<M: CoSimModel> Instance<M> {
@@ -21,6 +23,7 @@ impl<M: CoSimModel> Instance<M> {
             model,
             state: State::Instantiated,
             logger,
+            stop_time: None,
         }
     }
 

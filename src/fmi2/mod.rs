@@ -38,10 +38,26 @@ const ERROR: fmi2Status = fmi2Status_fmi2Error;
 const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 
 /// Runs `f` on the instance behind `c` if `function` is allowed in its
-/// state, catching panics.
+/// state, catching panics. When `f` answers `fmi2Error` the instance enters
+/// the error state (FMI 2.0 section 2.1.3: after fmi2Error "the simulation
+/// cannot be continued with this FMU instance" until fmi2SetFMUstate or
+/// fmi2Reset); `f` has changed nothing else. A call refused because it is
+/// not allowed in the current state is not run at all and leaves the state
+/// as it was (as the Reference FMUs do).
 fn with_instance<M: CoSimModel>(
     c: fmi2Component,
     function: &str,
+    f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+) -> fmi2Status {
+    run_on_instance(c, function, true, f)
+}
+
+/// [`with_instance`], with `error_state` choosing whether an `fmi2Error`
+/// from `f` enters the error state.
+fn run_on_instance<M: CoSimModel>(
+    c: fmi2Component,
+    function: &str,
+    error_state: bool,
     f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
 ) -> fmi2Status {
     if c.is_null() {
@@ -55,6 +71,13 @@ fn with_instance<M: CoSimModel>(
         return ERROR;
     }
     match catch_unwind(AssertUnwindSafe(|| f(inst))) {
+        Ok(ERROR) => {
+            if error_state {
+                // SAFETY: as above; the closure holding the borrow has ended.
+                unsafe { &mut *ptr }.state = State::Error;
+            }
+            ERROR
+        }
         Ok(status) => status,
         Err(payload) => {
             // SAFETY: as above; the closure holding the borrow has ended.
@@ -78,11 +101,35 @@ fn with_instance<M: CoSimModel>(
 
 /// The C string at `p`, or None for a null pointer or invalid UTF-8.
 fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
+    c_string(p).ok()
+}
+
+/// Why a C string argument could not be read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum BadString {
+    Null,
+    NotUtf8,
+}
+
+/// The C string at `p`, or why it cannot be read: the two causes get
+/// different messages.
+fn c_string<'a>(p: *const c_char) -> Result<&'a str, BadString> {
     if p.is_null() {
-        return None;
+        return Err(BadString::Null);
     }
     // SAFETY: the importer passes NUL-terminated strings (FMI 2.0).
-    unsafe { CStr::from_ptr(p) }.to_str().ok()
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| BadString::NotUtf8)
+}
+
+/// The C string at `p` for a message: lossy, so invalid UTF-8 still shows.
+fn c_str_lossy(p: *const c_char) -> String {
+    if p.is_null() {
+        return "(null)".into();
+    }
+    // SAFETY: as in `c_string`.
+    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
 
 /// `n` elements at `p`, or None for a null pointer with n > 0.
@@ -269,6 +316,7 @@ fn set_values<M: CoSimModel, T: Copy>(
             }
         }
         let mut status = OK;
+        inst.model.begin_set();
         for (&r, &x) in vrs.iter().zip(vals) {
             let Some(var) = M::variable(r) else {
                 return ERROR; // looked up above; cannot happen
@@ -285,12 +333,19 @@ fn set_values<M: CoSimModel, T: Copy>(
                 }
             }
         }
+        if let Err(msg) = inst.model.end_set() {
+            inst.error(function, &msg);
+            return ERROR;
+        }
         status
     })
 }
 
+/// Answers a function the FMU does not provide (its capability flag is
+/// false): fmi2Error with a message; like a call in the wrong state, nothing
+/// was done, so the instance keeps its state.
 fn refuse<M: CoSimModel>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
-    with_instance::<M>(c, function, |inst| {
+    run_on_instance::<M>(c, function, false, |inst| {
         inst.error(function, why);
         ERROR
     })
@@ -332,29 +387,44 @@ pub unsafe extern "C" fn fmi2Instantiate(
         // SAFETY: non-null and pointing at the importer's callback struct,
         // which is copied here and not kept.
         let cb = unsafe { std::ptr::read(functions) };
-        let name = c_str(instance_name).unwrap_or("");
-        let logger = Logger::new(cb.logger, cb.componentEnvironment, name, logging_on != 0);
+        let name = c_string(instance_name);
+        // An invalid name is still shown as the importer gave it (lossily).
+        let shown = match name {
+            Ok(n) => n.to_string(),
+            Err(BadString::NotUtf8) => c_str_lossy(instance_name),
+            Err(BadString::Null) => String::new(),
+        };
+        let logger = Logger::new(cb.logger, cb.componentEnvironment, &shown, logging_on != 0);
         let fail = |msg: &str| {
             logger.log(Category::Error, &format!("fmi2Instantiate: {msg}"));
             std::ptr::null_mut()
         };
-        if instance_name.is_null() || name.is_empty() {
-            return fail("instanceName must be a non-empty string");
+        match name {
+            Ok("") => return fail("instanceName is empty; it must be a non-empty string"),
+            Err(BadString::Null) => return fail("instanceName is null"),
+            Err(BadString::NotUtf8) => {
+                return fail(&format!(
+                    "instanceName \"{}\" is not valid UTF-8",
+                    c_str_lossy(instance_name)
+                ))
+            }
+            Ok(_) => {}
         }
         if fmu_type != fmi2Type_fmi2CoSimulation {
             return fail(
                 "this FMU implements Co-Simulation only (fmuType must be fmi2CoSimulation)",
             );
         }
-        match c_str(fmu_guid) {
-            Some(g) if g == Model::GUID => {}
-            Some(g) => {
+        match c_string(fmu_guid) {
+            Ok(g) if g == Model::GUID => {}
+            Ok(_) | Err(BadString::NotUtf8) => {
                 return fail(&format!(
-                    "GUID {g} does not match this binary's {}; the modelDescription.xml belongs to another build",
+                    "GUID {} does not match this binary's {}; the modelDescription.xml belongs to another build",
+                    c_str_lossy(fmu_guid),
                     Model::GUID
                 ))
             }
-            None => return fail("fmuGUID is null"),
+            Err(BadString::Null) => return fail("fmuGUID is null"),
         }
         let inst: Box<Instance<Model>> = Box::new(Instance::new(logger));
         Box::into_raw(inst) as fmi2Component
@@ -395,8 +465,8 @@ pub extern "C" fn fmi2SetDebugLogging(
         }
         let mut parsed = Vec::with_capacity(cats.len());
         for &p in cats {
-            let name = c_str(p).unwrap_or("");
-            match Category::from_name(name.as_bytes()) {
+            let name = c_str_lossy(p);
+            match c_str(p).and_then(|n| Category::from_name(n.as_bytes())) {
                 Some(cat) => parsed.push(cat),
                 None => {
                     inst.error(
@@ -420,28 +490,38 @@ pub extern "C" fn fmi2SetupExperiment(
     tolerance_defined: fmi2Boolean,
     tolerance: fmi2Real,
     start_time: fmi2Real,
-    _stop_time_defined: fmi2Boolean,
-    _stop_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
 ) -> fmi2Status {
-    with_instance::<Model>(c, "fmi2SetupExperiment", |inst| {
+    const F: &str = "fmi2SetupExperiment";
+    with_instance::<Model>(c, F, |inst| {
         if tolerance_defined != 0 && !(tolerance.is_finite() && tolerance > 0.0) {
             inst.error(
-                "fmi2SetupExperiment",
+                F,
                 &format!("tolerance = {tolerance} must be finite and > 0"),
             );
             return ERROR;
         }
         if !start_time.is_finite() {
+            inst.error(F, &format!("startTime = {start_time} must be finite"));
+            return ERROR;
+        }
+        if stop_time_defined != 0 && !(stop_time.is_finite() && stop_time >= start_time) {
             inst.error(
-                "fmi2SetupExperiment",
-                &format!("startTime = {start_time} must be finite"),
+                F,
+                &format!("stopTime = {stop_time} must be finite and >= startTime = {start_time}"),
             );
             return ERROR;
         }
-        inst.model
-            .setup_experiment((tolerance_defined != 0).then_some(tolerance), start_time);
+        let tolerance = (tolerance_defined != 0).then_some(tolerance);
+        let mut status = OK;
+        if let Some(w) = inst.model.setup_experiment(tolerance, start_time) {
+            inst.log(Category::Warning, &format!("{F}: {w}"));
+            status = WARNING;
+        }
         inst.last_successful_time = start_time;
-        OK
+        inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
+        status
     })
 }
 
@@ -495,6 +575,7 @@ pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
         inst.model = Model::instantiate();
         inst.state = State::Instantiated;
         inst.last_successful_time = inst.model.time();
+        inst.stop_time = None;
         OK
     })
 }
@@ -642,7 +723,12 @@ pub extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) ->
             inst.error("fmi2GetFMUstate", "FMUstate is null");
             return ERROR;
         };
-        let snap = Snapshot::new(inst.model.clone(), inst.state, inst.last_successful_time);
+        let snap = Snapshot::new(
+            inst.model.clone(),
+            inst.state,
+            inst.last_successful_time,
+            inst.stop_time,
+        );
         store_snapshot(&mut out[0], snap);
         OK
     })
@@ -661,6 +747,7 @@ pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2
         inst.model = snap.model.clone();
         inst.state = snap.state;
         inst.last_successful_time = snap.last_successful_time;
+        inst.stop_time = snap.stop_time;
         OK
     })
 }
@@ -878,8 +965,44 @@ pub extern "C" fn fmi2GetRealOutputDerivatives(
 
 /// How far `currentCommunicationPoint` may be from the FMU's time (relative
 /// to the time's magnitude) and still be taken as equal: importers that sum
-/// step sizes and importers that multiply them differ by rounding.
+/// step sizes and importers that multiply them differ by rounding. The same
+/// tolerance lets a step end on the stop time that rounding put just past it.
 const TIME_MATCH: f64 = 1e-9;
+
+/// The time rule of fmi2DoStep: the step starts at the FMU's own time `now`
+/// (`t` only has to match it within [`TIME_MATCH`]) and ends at `t + h`,
+/// which must be later than `now` (the FMU's time never decreases, and a
+/// step starts where the last one ended) and not after the stop time (a
+/// step ending within [`TIME_MATCH`] past it ends exactly on it). The end
+/// time, or why the step is refused.
+fn step_end(now: f64, t: f64, h: f64, stop: Option<f64>) -> Result<f64, String> {
+    if !(h.is_finite() && h > 0.0) {
+        return Err(format!(
+            "communicationStepSize = {h} must be finite and > 0"
+        ));
+    }
+    let slack = |x: f64| TIME_MATCH * x.abs().max(h).max(1.0);
+    if !t.is_finite() || (t - now).abs() > slack(now) {
+        return Err(format!(
+            "currentCommunicationPoint = {t} is not the FMU's current time {now}"
+        ));
+    }
+    let end = t + h;
+    // Not later by at least what the integrator can resolve at `now` (below
+    // it, now + dt == now for its steps): no step.
+    if !(end - now > 16.0 * f64::EPSILON * now.abs()) {
+        return Err(format!(
+            "the step would end at {end}, not later than the FMU's current time {now} (currentCommunicationPoint = {t}, communicationStepSize = {h}); the FMU's time never decreases"
+        ));
+    }
+    match stop {
+        Some(stop) if end > stop + slack(stop) => Err(format!(
+            "the step would end at {end}, after stopTime = {stop} set by fmi2SetupExperiment"
+        )),
+        Some(stop) if end > stop => Ok(stop.max(now)),
+        _ => Ok(end),
+    }
+}
 
 #[no_mangle]
 pub extern "C" fn fmi2DoStep(
@@ -889,22 +1012,23 @@ pub extern "C" fn fmi2DoStep(
     _no_set_fmu_state_prior: fmi2Boolean,
 ) -> fmi2Status {
     with_instance::<Model>(c, "fmi2DoStep", |inst| {
-        let (t, h) = (current_communication_point, communication_step_size);
-        if !(h.is_finite() && h > 0.0) {
-            inst.error(
-                "fmi2DoStep",
-                &format!("communicationStepSize = {h} must be finite and > 0"),
-            );
-            return ERROR;
-        }
         let now = inst.model.time();
-        if !t.is_finite() || (t - now).abs() > TIME_MATCH * now.abs().max(h).max(1.0) {
-            inst.error(
-                "fmi2DoStep",
-                &format!("currentCommunicationPoint = {t} is not the FMU's current time {now}"),
-            );
-            return ERROR;
-        }
+        let t_end = match step_end(
+            now,
+            current_communication_point,
+            communication_step_size,
+            inst.stop_time,
+        ) {
+            Ok(t_end) if t_end > now => t_end,
+            Ok(_) => {
+                inst.error("fmi2DoStep", &format!("the FMU is at its stop time {now}"));
+                return ERROR;
+            }
+            Err(msg) => {
+                inst.error("fmi2DoStep", &msg);
+                return ERROR;
+            }
+        };
         let mut warned = false;
         // Borrow the logger and the model separately: no clone, no allocation.
         let (logger, model) = (&inst.logger, &mut inst.model);
@@ -912,7 +1036,7 @@ pub extern "C" fn fmi2DoStep(
             warned |= cat == Category::Warning;
             logger.log(cat, &format!("fmi2DoStep: {msg}"));
         };
-        let result = model.do_step(t, h, &mut log);
+        let result = model.do_step(t_end, &mut log);
         match result {
             Ok(()) => {
                 inst.last_successful_time = inst.model.time();
@@ -931,7 +1055,6 @@ pub extern "C" fn fmi2DoStep(
                 DISCARD
             }
             Err(StepFailure::Error(msg)) => {
-                inst.state = State::Error;
                 inst.error("fmi2DoStep", &msg);
                 ERROR
             }

@@ -37,14 +37,26 @@ pub trait CoSimModel: Sized + Clone {
     /// a warning.
     fn set(&mut self, var: &VarInfo, value: Value) -> Result<Option<String>, String>;
 
+    /// Called before the values of one fmi2SetXXX call are set.
+    fn begin_set(&mut self) {}
+
+    /// Called after all values of one fmi2SetXXX call are set: what the
+    /// values imply together (direct feedthrough to the outputs) is checked
+    /// here. On `Err` the model puts back every value the call set.
+    fn end_set(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+
     /// fmi2SetRealInputDerivatives with order 1: `var` is a Real input,
     /// already checked by the FMI layer, `value` finite. The derivative
     /// holds from the current communication point until the input is set
     /// again.
     fn set_input_derivative(&mut self, var: &VarInfo, value: f64) -> Result<(), String>;
 
-    /// fmi2SetupExperiment.
-    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64);
+    /// fmi2SetupExperiment, the arguments checked finite (the tolerance
+    /// > 0). `Some(w)`: done with a warning (a tolerance clamped into what
+    /// the model can honour).
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) -> Option<String>;
 
     /// fmi2EnterInitializationMode.
     fn enter_initialization(&mut self);
@@ -56,13 +68,20 @@ pub trait CoSimModel: Sized + Clone {
     /// The model's current time.
     fn time(&self) -> f64;
 
-    /// Advances from `t` (the current time) by `h`.
-    fn do_step(&mut self, t: f64, h: f64, log: Log) -> Result<(), StepFailure>;
+    /// Whether fmi2ExitInitializationMode has initialized the model (the
+    /// FMI states from stepComplete on need this; before it they exclude it).
+    fn is_initialized(&self) -> bool;
+
+    /// Advances from the current time to `t_end` (> the current time; the
+    /// FMI layer has checked it). On failure the model, its outputs
+    /// included, is as it was.
+    fn do_step(&mut self, t_end: f64, log: Log) -> Result<(), StepFailure>;
 
     /// The model's complete state as bytes (for fmi2SerializeFMUstate).
     fn serialize(&self) -> Result<Vec<u8>, String>;
 
-    /// A model from [`CoSimModel::serialize`]'s bytes, checked for
-    /// consistency; refused with a message otherwise.
+    /// A model from [`CoSimModel::serialize`]'s bytes, its contents checked
+    /// as strictly as the API checks the same values (a payload can be
+    /// edited and re-checksummed); refused with a message otherwise.
     fn deserialize(bytes: &[u8]) -> Result<Self, String>;
 }

@@ -14,10 +14,16 @@
 //! | 4 + n | GUID length and GUID (UTF-8) |
 //! | 1 | FMI state |
 //! | 8 | last successful time (f64) |
+//! | 1 + 8 | stop time defined (0 or 1) and stop time (f64) |
 //! | 8 + m | model payload length and payload (the model's own encoding) |
 //! | 4 | CRC-32 (IEEE) of everything before it |
 //!
-//! Bytes that fail any of these checks are refused and change nothing.
+//! Bytes that fail any of these checks are refused. A state whose checksum
+//! matches is still input from outside (it can be edited and re-checksummed),
+//! so its contents are checked as strictly as the API checks the same values
+//! ([`Snapshot::check`] here, [`CoSimModel::deserialize`] for the model's):
+//! times finite, the last successful time the model's own time, the stop
+//! time not before it, and the FMI state one the model can be in.
 
 use super::model::CoSimModel;
 use super::state::{State, ANY_BUT_FATAL};
@@ -25,7 +31,7 @@ use super::state::{State, ANY_BUT_FATAL};
 /// The first bytes of every serialized state.
 pub const MAGIC: &[u8; 8] = b"ANKLEFMU";
 /// The version of the serialized form written by this build.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 /// Marks a live `Snapshot` allocation, so a pointer that is not one is
 /// refused rather than used (as far as a pointer can be checked at all).
 const TAG: u64 = 0x414e_4b4c_4553_4e41;
@@ -37,15 +43,17 @@ pub struct Snapshot<M> {
     pub model: M,
     pub state: State,
     pub last_successful_time: f64,
+    pub stop_time: Option<f64>,
 }
 
 impl<M> Snapshot<M> {
-    pub fn new(model: M, state: State, last_successful_time: f64) -> Self {
+    pub fn new(model: M, state: State, last_successful_time: f64, stop_time: Option<f64>) -> Self {
         Snapshot {
             tag: TAG,
             model,
             state,
             last_successful_time,
+            stop_time,
         }
     }
 
@@ -83,6 +91,8 @@ impl<M: CoSimModel> Snapshot<M> {
         out.extend_from_slice(guid);
         out.push(state_code(self.state));
         out.extend_from_slice(&self.last_successful_time.to_le_bytes());
+        out.push(self.stop_time.is_some() as u8);
+        out.extend_from_slice(&self.stop_time.unwrap_or(0.0).to_le_bytes());
         out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         out.extend_from_slice(&payload);
         let crc = crc32fast::hash(&out);
@@ -126,13 +136,60 @@ impl<M: CoSimModel> Snapshot<M> {
         let state =
             state_from_code(r.take(1)?[0]).ok_or("serialized state has an invalid FMI state")?;
         let last_successful_time = f64::from_le_bytes(r.array()?);
+        let stop_defined = r.take(1)?[0];
+        let stop = f64::from_le_bytes(r.array()?);
+        let stop_time = match stop_defined {
+            0 => None,
+            1 => Some(stop),
+            _ => return Err("serialized state has an invalid stop-time flag".into()),
+        };
         let len = u64::from_le_bytes(r.array()?) as usize;
         let payload = r.take(len)?;
         if r.at != body.len() {
             return Err("serialized state has trailing bytes".into());
         }
         let model = M::deserialize(payload)?;
-        Ok(Snapshot::new(model, state, last_successful_time))
+        let snap = Snapshot::new(model, state, last_successful_time, stop_time);
+        snap.check()?;
+        Ok(snap)
+    }
+
+    /// Whether the FMI layer's part agrees with itself and with the model:
+    /// what no sequence of API calls can produce is refused.
+    fn check(&self) -> Result<(), String> {
+        let t = self.model.time();
+        if self.last_successful_time.to_bits() != t.to_bits() {
+            return Err(format!(
+                "serialized state is inconsistent: last successful time {} is not the model's time {t}",
+                self.last_successful_time
+            ));
+        }
+        if let Some(stop) = self.stop_time {
+            if !(stop.is_finite() && stop >= t) {
+                return Err(format!(
+                    "serialized state is inconsistent: stop time {stop} is not finite or before the time {t}"
+                ));
+            }
+        }
+        let needs_initialized = matches!(
+            self.state,
+            State::StepComplete | State::StepFailed | State::Terminated
+        );
+        let configuring = matches!(self.state, State::Instantiated | State::InitializationMode);
+        if (needs_initialized && !self.model.is_initialized())
+            || (configuring && self.model.is_initialized())
+        {
+            return Err(format!(
+                "serialized state is inconsistent: FMI state {} with a model that is {}initialized",
+                self.state.name(),
+                if self.model.is_initialized() {
+                    ""
+                } else {
+                    "not "
+                }
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -55,4 +55,9 @@ pub trait StiffSystem {
     fn factor(&mut self, gamma_h: f64) -> bool;
     /// Solve `W x = b` in place with the last factorization.
     fn solve(&mut self, b: &mut [f64]);
+    /// Called once per accepted step with the solution there: what the
+    /// system wants to observe of its solution (guards that act, ranges
+    /// left) belongs here, not in `rhs`, which also sees trial stages and
+    /// rejected steps.
+    fn accepted(&mut self, _t: f64, _y: &[f64]) {}
 }

@@ -705,6 +705,7 @@ impl Rosenbrock {
                 y.copy_from_slice(&self.y_new);
                 t = t_new;
                 self.stats.accepted += 1;
+                sys.accepted(t, y);
 
                 let h_cand = if fixed.is_some() {
                     h

@@ -55,6 +55,11 @@ fn install_logger() {
     });
 }
 
+/// Every message logged so far, by any instance.
+pub fn all_messages() -> Vec<Message> {
+    MESSAGES.lock().unwrap().clone()
+}
+
 /// The messages logged so far by instance `name`.
 pub fn messages(name: &str) -> Vec<Message> {
     MESSAGES
@@ -231,6 +236,26 @@ impl Fmu {
             .unwrap_or_default()
     }
 
+    /// The instance's FMI state, as a refused call names it: fmi2CancelStep
+    /// is allowed in no state of this FMU, so it changes nothing and its
+    /// message names the state.
+    pub fn fmi_state(&self) -> String {
+        assert_eq!(unsafe { lib().fmi2CancelStep(self.c) }, ERROR);
+        let msg = self.last_message();
+        let (_, state) = msg
+            .split_once("not allowed in state ")
+            .unwrap_or_else(|| panic!("no state in {msg:?}"));
+        state.to_string()
+    }
+
+    /// Asserts that the last call put the instance into the error state (a
+    /// call answered fmi2Error) and restores `saved` (FMI 2.0: after
+    /// fmi2Error only fmi2SetFMUstate or fmi2Reset continue).
+    pub fn restore_after_error(&self, saved: fmi2FMUstate) {
+        assert_eq!(self.fmi_state(), "error");
+        assert_eq!(self.set_state(saved), OK, "{}", self.last_message());
+    }
+
     pub fn setup(&self, tol: Option<f64>, t0: f64) -> fmi2Status {
         unsafe {
             lib().fmi2SetupExperiment(self.c, tol.is_some() as i32, tol.unwrap_or(0.0), t0, 0, 0.0)
@@ -286,6 +311,19 @@ impl Fmu {
         let s = unsafe { lib().fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
         assert_eq!(s, OK, "{}", self.last_message());
         v
+    }
+
+    pub fn setup_stop(&self, tol: Option<f64>, t0: f64, stop: Option<f64>) -> fmi2Status {
+        unsafe {
+            lib().fmi2SetupExperiment(
+                self.c,
+                tol.is_some() as i32,
+                tol.unwrap_or(0.0),
+                t0,
+                stop.is_some() as i32,
+                stop.unwrap_or(0.0),
+            )
+        }
     }
 
     pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
