@@ -194,6 +194,15 @@ impl CoSimModel for AnkleFmu {
             .initialize(self.start_time)
             .map_err(|e| e.to_string())?;
         for (m, s) in trial.params().muscles.iter().zip(&starts) {
+            if *s == FiberStart::AtRestInstead && m.enabled {
+                log(
+                    Category::Warning,
+                    format!(
+                        "{}: the force balance cannot carry the fiber's share of the initial musculotendon velocity (MODEL.md 10); the fiber starts at rest",
+                        m.key
+                    ),
+                );
+            }
             if *s == FiberStart::AtMinimum && m.enabled {
                 log(
                     Category::Warning,

@@ -1,7 +1,7 @@
 //! Initial states (MODEL.md section 10).
 
 use crate::activation::steady_state_activation;
-use crate::fiber::{active_force_length, passive_force_length};
+use crate::fiber::{active_force_length, force_velocity, passive_force_length};
 use crate::muscle::{force_velocity_at_rest, FiberGeometry};
 use crate::params::{
     ActivationInit, ControlMode, FiberInit, ModelParams, MuscleModel, MuscleParams,
@@ -10,6 +10,7 @@ use crate::pennation::{cos_pennation, COS_MAX_PENNATION};
 use crate::system::{activation_index, fiber_length_index, OMEGA, THETA};
 use crate::tendon::{force_strain, strain_at_force};
 use crate::thelen2003::{self, EquilibriumStatus};
+use num_dual::Dual64;
 
 /// Number of samples the equilibrium search scans between the slack-tendon
 /// fiber length and LMmin before bisecting; fine enough to separate the roots
@@ -29,29 +30,45 @@ pub enum FiberStart {
     /// The Thelen2003 equilibrium iteration did not converge (OpenSim throws
     /// `MuscleCannotEquilibrate` here).
     NoEquilibrium,
+    /// A start in motion whose fiber velocity the force balance cannot
+    /// carry (MODEL.md 10): the fiber starts at rest instead, with a warning.
+    AtRestInstead,
 }
 
-/// The static-equilibrium residual at fiber length `lm` (MODEL.md 10):
-/// FT(lMT - LM·cos(alpha)) - (a·fl·fv(0)·F0 + fpe·F0)·cos(alpha).
-pub fn equilibrium_residual(m: &MuscleParams, width: f64, lmt: f64, a: f64, lm: f64) -> f64 {
+/// Iterations of the start in motion's fixed point (velocity share, then
+/// force balance); it settles in a handful.
+const MOTION_ITERATIONS: usize = 100;
+
+/// The equilibrium residual at fiber length `lm` (MODEL.md 10):
+/// FT(lMT - LM·cos(alpha)) - (a·fl·fv·F0 + fpe·F0)·cos(alpha), with fv the
+/// force-velocity factor: fv(0) for a fiber at rest.
+pub fn equilibrium_residual(
+    m: &MuscleParams,
+    width: f64,
+    lmt: f64,
+    a: f64,
+    fv: f64,
+    lm: f64,
+) -> f64 {
     let geo = FiberGeometry::of(m);
     let f0 = m.max_isometric_force;
     let cos_a = cos_pennation(lm, geo.thickness);
     let lt = lmt - lm * cos_a;
     let ft = force_strain((lt - m.tendon_slack_length) / m.tendon_slack_length) * f0;
     let l = lm / m.optimal_fiber_length;
-    let fiber = a * active_force_length(l, width) * force_velocity_at_rest() * f0
-        + passive_force_length(l) * f0;
+    let fiber = a * active_force_length(l, width) * fv * f0 + passive_force_length(l) * f0;
     ft - fiber * cos_a
 }
 
-/// The longest fiber length in static equilibrium with the fiber at rest
-/// (MODEL.md 10), for activation `a` at musculotendon length `lmt`.
+/// The longest fiber length in equilibrium (MODEL.md 10) with force-velocity
+/// factor `fv` (fv(0) = [`force_velocity_at_rest`] for a fiber at rest), for
+/// activation `a` at musculotendon length `lmt`.
 pub fn equilibrium_fiber_length(
     m: &MuscleParams,
     width: f64,
     lmt: f64,
     a: f64,
+    fv: f64,
 ) -> (f64, FiberStart) {
     let geo = FiberGeometry::of(m);
     let h = geo.thickness;
@@ -59,7 +76,7 @@ pub fn equilibrium_fiber_length(
     // At this length the tendon is exactly slack, so the residual is minus the
     // fiber force (< 0); every longer fiber keeps the tendon slack.
     let lm_slack = (along * along + h * h).sqrt().max(geo.min_length);
-    let g = |lm: f64| equilibrium_residual(m, width, lmt, a, lm);
+    let g = |lm: f64| equilibrium_residual(m, width, lmt, a, fv, lm);
     let step = (lm_slack - geo.min_length) / EQUILIBRIUM_SCAN as f64;
     let mut hi = lm_slack; // residual < 0 here
     for k in 1..=EQUILIBRIUM_SCAN {
@@ -85,6 +102,114 @@ pub fn equilibrium_fiber_length(
         hi = lo;
     }
     (geo.min_length, FiberStart::AtMinimum)
+}
+
+/// The thesis model's springs in series (MODEL.md 10) at fiber length `lm`
+/// with force-velocity factor `fv` held: (KT, KM, cos(alpha)), KT = dFT/dlT,
+/// KM = d(FM·cos(alpha))/d(LM·cos(alpha)).
+fn series_stiffness(
+    m: &MuscleParams,
+    width: f64,
+    lmt: f64,
+    a: f64,
+    fv: f64,
+    lm: f64,
+) -> (f64, f64, f64) {
+    let geo = FiberGeometry::of(m);
+    let (f0, l0, lts) = (
+        m.max_isometric_force,
+        m.optimal_fiber_length,
+        m.tendon_slack_length,
+    );
+    let x = Dual64::new(lm, 1.0);
+    let cos_a = cos_pennation(x, geo.thickness);
+    let along = x * cos_a;
+    let l = x / l0;
+    let fm_at = (active_force_length(l, width) * (a * fv) + passive_force_length(l)) * cos_a * f0;
+    let lt = Dual64::new(lmt - along.re, 1.0);
+    let kt = (force_strain((lt - lts) / lts) * f0).eps;
+    (kt, fm_at.eps / along.eps, cos_a.re)
+}
+
+/// A start in motion (MODEL.md 10): the fiber length at which the force
+/// balance holds with the fiber moving at its share of the musculotendon
+/// velocity `vmt` (m/s), tendon and fiber sharing it as two springs in
+/// series: v = cos(alpha)·KT·vMT/(KT + KM). A fixed point from the rest
+/// equilibrium `lm_rest`: each round takes the velocity share at the
+/// current length, the force-velocity factor at that velocity (`fv_at(v,
+/// lm)`, `None` where the model's relation cannot give it) and the balance
+/// with that factor (`balance(fv)`, `None` where it has no root). `None`:
+/// the balance cannot carry the velocity (the caller starts at rest).
+fn start_in_motion(
+    vmt: f64,
+    (lm_rest, fv_rest): (f64, f64),
+    tolerance: f64,
+    stiffness: impl Fn(f64, f64) -> (f64, f64, f64),
+    fv_at: impl Fn(f64, f64) -> Option<f64>,
+    balance: impl Fn(f64) -> Option<f64>,
+) -> Option<f64> {
+    let (mut lm, mut fv) = (lm_rest, fv_rest);
+    for _ in 0..MOTION_ITERATIONS {
+        let (kt, km, cos_a) = stiffness(lm, fv);
+        // vAT = K·vMT/KM with K = KT·KM/(KT + KM).
+        let v = if kt + km != 0.0 {
+            cos_a * kt * vmt / (kt + km)
+        } else {
+            0.0
+        };
+        let fv_new = fv_at(v, lm).filter(|f| f.is_finite())?;
+        let lm_new = balance(fv_new).filter(|l| l.is_finite())?;
+        let settled = (lm_new - lm).abs() <= tolerance && (fv_new - fv).abs() <= 1e-12;
+        (lm, fv) = (lm_new, fv_new);
+        if settled {
+            return Some(lm);
+        }
+    }
+    None
+}
+
+/// Muscle `m`'s fiber length at a start in motion with musculotendon
+/// velocity `vmt` (m/s), from its rest equilibrium `lm_rest` (MODEL.md 10),
+/// in the muscle model `p` chooses; `None` where the balance cannot carry
+/// the velocity.
+fn moving_fiber_length(
+    p: &ModelParams,
+    m: &MuscleParams,
+    (lmt, vmt): (f64, f64),
+    a: f64,
+    lm_rest: f64,
+) -> Option<f64> {
+    let tolerance = 1e-12 * m.optimal_fiber_length;
+    match p.muscle_model {
+        MuscleModel::Thesis => {
+            let width = p.constants.width;
+            let v0 = p.constants.vmax * m.optimal_fiber_length;
+            start_in_motion(
+                vmt,
+                (lm_rest, force_velocity_at_rest()),
+                tolerance,
+                |lm, fv| series_stiffness(m, width, lmt, a, fv, lm),
+                // The dynamics' force-velocity argument lives in [0.01, 1.79]
+                // (MODEL.md 7): a velocity beyond it cannot be carried.
+                |v, _| Some(force_velocity(v, v0)).filter(|f| (0.01..=1.79).contains(f)),
+                |fv| match equilibrium_fiber_length(m, width, lmt, a, fv) {
+                    (lm, FiberStart::Equilibrium) => Some(lm),
+                    _ => None,
+                },
+            )
+        }
+        MuscleModel::Thelen2003 => start_in_motion(
+            vmt,
+            (lm_rest, 1.0),
+            tolerance,
+            |lm, fv| thelen2003::series_stiffness(m, &p.thelen, lmt, a, fv, lm),
+            |v, lm| thelen2003::force_velocity_at(m, &p.thelen, a, lm, v),
+            |fv| {
+                let e = thelen2003::equilibrium(m, &p.thelen, lmt, a, fv);
+                (e.status == EquilibriumStatus::Converged).then_some(e.fiber_length)
+            },
+        ),
+    }
 }
 
 /// The fiber length for a given normalized tendon force ft0 (the thesis's way,
@@ -118,13 +243,15 @@ pub fn initial_state(p: &ModelParams, excitation: &[f64]) -> (Vec<f64>, Vec<Fibe
                 thelen2003::steady_state_activation(excitation[i], &p.thelen)
             }
         };
-        let lmt = m.path.length::<f64>(p.initial_angle, &p.angle_range);
+        let (lmt, slope) = m
+            .path
+            .length_and_slope::<f64>(p.initial_angle, &p.angle_range);
         let (lm, start) = match (p.control_mode, p.fiber_init) {
             // OpenSim's own equilibrium (Model::equilibrateMuscles).
             _ if p.muscle_model == MuscleModel::Thelen2003
                 && p.fiber_init == FiberInit::Equilibrium =>
             {
-                let e = thelen2003::equilibrium(m, &p.thelen, lmt, a);
+                let e = thelen2003::equilibrium(m, &p.thelen, lmt, a, 1.0);
                 match e.status {
                     EquilibriumStatus::Converged => (e.fiber_length, FiberStart::Equilibrium),
                     EquilibriumStatus::FiberAtLowerBound => (e.fiber_length, FiberStart::AtMinimum),
@@ -142,12 +269,26 @@ pub fn initial_state(p: &ModelParams, excitation: &[f64]) -> (Vec<f64>, Vec<Fibe
                 (lm, FiberStart::Equilibrium)
             }
             (ControlMode::Musculotendon, FiberInit::Equilibrium) => {
-                equilibrium_fiber_length(m, p.constants.width, lmt, a)
+                equilibrium_fiber_length(m, p.constants.width, lmt, a, force_velocity_at_rest())
             }
             (ControlMode::Musculotendon, FiberInit::TendonForce) => (
                 fiber_length_from_tendon_force(m, lmt, m.initial_tendon_force),
                 FiberStart::FromTendonForce,
             ),
+        };
+        // A start in motion (MODEL.md 10): vMT = (dlMT/dtheta)·omega0 = -r·omega0.
+        let vmt = slope * p.initial_angular_velocity;
+        let moving = p.control_mode == ControlMode::Musculotendon
+            && p.fiber_init == FiberInit::Equilibrium
+            && start == FiberStart::Equilibrium
+            && vmt != 0.0;
+        let (lm, start) = if moving {
+            match moving_fiber_length(p, m, (lmt, vmt), a, lm) {
+                Some(lm) => (lm, FiberStart::Equilibrium),
+                None => (lm, FiberStart::AtRestInstead),
+            }
+        } else {
+            (lm, start)
         };
         y[activation_index(i)] = a;
         y[fiber_length_index(i)] = lm;

@@ -515,12 +515,14 @@ pub struct Equilibrium {
     pub iterations: usize,
 }
 
-/// OpenSim's equilibrium initialization at zero musculotendon velocity
-/// (`Thelen2003Muscle::computeInitialFiberEquilibrium` -> `initMuscleState`,
-/// as `Model::equilibrateMuscles` calls it with the joint at rest): the
-/// fiber length at which (a·fal·fv + fpe)·F0·cos(alpha) = fse·F0, with fv = 1
-/// (at zero velocity OpenSim's velocity estimate is 0 and `calcfvInv` returns
-/// exactly 1).
+/// OpenSim's equilibrium initialization (`Thelen2003Muscle::
+/// computeInitialFiberEquilibrium` -> `initMuscleState`, as
+/// `Model::equilibrateMuscles` calls it): the fiber length at which
+/// (a·fal·fv + fpe)·F0·cos(alpha) = fse·F0 for the force-velocity factor
+/// `fv`. At rest fv = 1 (at zero velocity OpenSim's velocity estimate is 0
+/// and `calcfvInv` returns exactly 1); a start in motion (MODEL.md 10) gives
+/// the fv of the fiber's share of the musculotendon velocity
+/// ([`force_velocity_at`], [`series_stiffness`]).
 ///
 /// Same algorithm: start from lT = 1.01·lts (fiber from
 /// `MuscleFixedWidthPennationModel::calcFiberLength`), Newton steps on the
@@ -530,7 +532,7 @@ pub struct Equilibrium {
 /// given (OpenSim passes the unclamped state). The derivative is the exact
 /// one (dual numbers), which is the expression OpenSim writes out in
 /// `calcDFmATDlce` and `calcDFseDlce`.
-pub fn equilibrium(m: &MuscleParams, p: &ThelenParams, lmt: f64, a: f64) -> Equilibrium {
+pub fn equilibrium(m: &MuscleParams, p: &ThelenParams, lmt: f64, a: f64, fv: f64) -> Equilibrium {
     use num_dual::{Dual64, DualNum};
     let pen = Pennation::of(m, p);
     let f0 = m.max_isometric_force;
@@ -549,7 +551,7 @@ pub fn equilibrium(m: &MuscleParams, p: &ThelenParams, lmt: f64, a: f64) -> Equi
         let fal = active_force_length(ln, p);
         let fpe = passive_force_length(ln, p);
         let fse = tendon_force_strain(tl / lts - 1.0, p);
-        let e = (fal * a + fpe) * cos_phi * f0 - fse * f0;
+        let e = (fal * (a * fv) + fpe) * cos_phi * f0 - fse * f0;
         (e.re, e.eps)
     };
     let tendon_force = |lce: f64| -> f64 {
@@ -621,8 +623,91 @@ pub fn equilibrium(m: &MuscleParams, p: &ThelenParams, lmt: f64, a: f64) -> Equi
     }
 }
 
-/// The fiber length of [`equilibrium`] (NaN where OpenSim would throw
-/// `MuscleCannotEquilibrate`).
+/// The fiber length of [`equilibrium`] at rest (NaN where OpenSim would
+/// throw `MuscleCannotEquilibrate`).
 pub fn equilibrium_fiber_length(m: &MuscleParams, p: &ThelenParams, lmt: f64, a: f64) -> f64 {
-    equilibrium(m, p, lmt, a).fiber_length
+    equilibrium(m, p, lmt, a, 1.0).fiber_length
+}
+
+/// The force-velocity factor fv = fm/(a·fal) at which Thelen's relation
+/// ([`fiber_velocity_normalized`], OpenSim's `calcdlceN`) gives the fiber
+/// velocity `v` (m/s, lengthening positive) at fiber length `lm`, for
+/// activation `a` (clamped as the dynamics clamp it): OpenSim's `calcfvInv`.
+/// The relation is increasing in fm and continued linearly at both ends,
+/// so a root always exists; it is bracketed and bisected to adjacent
+/// doubles. `None` where a·fal vanishes (no active force to scale).
+pub fn force_velocity_at(
+    m: &MuscleParams,
+    p: &ThelenParams,
+    a: f64,
+    lm: f64,
+    v: f64,
+) -> Option<f64> {
+    let pen = Pennation::of(m, p);
+    let l0 = m.optimal_fiber_length;
+    let ac = clamp_activation(a, p);
+    let fal = active_force_length(pen.clamp_fiber_length(lm) / l0, p);
+    let afl = ac * fal;
+    if !(afl > 1e-12 && v.is_finite()) {
+        return None;
+    }
+    let target = v / (p.max_contraction_velocity * l0);
+    let g = |fm: f64| fiber_velocity_normalized(ac, fal, fm, p).0 - target;
+    let (mut lo, mut hi) = (0.0, afl * p.flen);
+    let mut width = afl;
+    while g(lo) > 0.0 {
+        lo -= width;
+        width *= 2.0;
+        if !lo.is_finite() {
+            return None;
+        }
+    }
+    width = afl;
+    while g(hi) < 0.0 {
+        hi += width;
+        width *= 2.0;
+        if !hi.is_finite() {
+            return None;
+        }
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if g(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi) / afl)
+}
+
+/// The two springs in series of a start in motion (MODEL.md 10) at fiber
+/// length `lm` with force-velocity factor `fv` held: (KT, KM, cos(alpha)),
+/// KT = dFT/dlT the tendon's stiffness, KM = d(FM·cos(alpha))/d(LM·cos(alpha))
+/// the fiber's along the tendon (as `initMuscleState` computes them).
+pub fn series_stiffness(
+    m: &MuscleParams,
+    p: &ThelenParams,
+    lmt: f64,
+    a: f64,
+    fv: f64,
+    lm: f64,
+) -> (f64, f64, f64) {
+    use num_dual::{Dual64, DualNum};
+    let pen = Pennation::of(m, p);
+    let f0 = m.max_isometric_force;
+    let l0 = m.optimal_fiber_length;
+    let lts = m.tendon_slack_length;
+    let x = Dual64::new(lm, 1.0);
+    let cos_phi = pen.angle(x).cos();
+    let along = x * cos_phi;
+    let ln = x / l0;
+    let fm_at =
+        (active_force_length(ln, p) * (a * fv) + passive_force_length(ln, p)) * cos_phi * f0;
+    let lt = Dual64::new(lmt - along.re, 1.0);
+    let kt = (tendon_force_strain(lt / lts - 1.0, p) * f0).eps;
+    (kt, fm_at.eps / along.eps, cos_phi.re)
 }

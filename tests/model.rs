@@ -191,7 +191,13 @@ fn equilibrium_takes_the_longest_root() {
     for m in &p.muscles {
         let lmt = m.path.length::<f64>(0.0, &p.angle_range);
         let a = 0.0388;
-        let (lm, _) = equilibrium_fiber_length(m, p.constants.width, lmt, a);
+        let (lm, _) = equilibrium_fiber_length(
+            m,
+            p.constants.width,
+            lmt,
+            a,
+            ankle::muscle::force_velocity_at_rest(),
+        );
         let geo = FiberGeometry::of(m);
         let along = lmt - m.tendon_slack_length;
         let slack = (along * along + geo.thickness * geo.thickness).sqrt();
@@ -200,7 +206,14 @@ fn equilibrium_takes_the_longest_root() {
         for j in 1..=k {
             let x = lm + (slack - lm) * j as f64 / k as f64 + 1e-12;
             assert!(
-                equilibrium_residual(m, p.constants.width, lmt, a, x) < 0.0,
+                equilibrium_residual(
+                    m,
+                    p.constants.width,
+                    lmt,
+                    a,
+                    ankle::muscle::force_velocity_at_rest(),
+                    x
+                ) < 0.0,
                 "{} at {x}",
                 m.key
             );

@@ -238,7 +238,7 @@ fn equilibrium_balances_fiber_and_tendon() {
     for m in gait2392_ankle_muscles() {
         for a in [0.01, 0.02, 0.5, 1.0] {
             let lmt = m.path.length(0.0, &r);
-            let e = th::equilibrium(&m, &p, lmt, a);
+            let e = th::equilibrium(&m, &p, lmt, a, 1.0);
             assert_eq!(
                 e.status,
                 th::EquilibriumStatus::Converged,

@@ -127,15 +127,21 @@ def build_model(case):
     return model
 
 
-def run_case(case, accuracy=1e-10, method="RungeKuttaMerson"):
+def run_case(case, accuracy=1e-10, method="RungeKuttaMerson", theta0=0.0, omega0=0.0):
+    """OpenSim's run of `case`, from the angle theta0 (rad) and the angular
+    velocity omega0 (rad/s): a start in motion when omega0 != 0, where
+    equilibrateMuscles gives each fiber its share of the path's lengthening
+    speed (Thelen2003Muscle::initMuscleState)."""
     model = build_model(case)
     state = model.initSystem()
     keys = list(A.CASES[case])
     muscles = [osim.Thelen2003Muscle.safeDownCast(model.getMuscles().get(k)) for k in keys]
+    coord = model.getCoordinateSet().get("ankle_angle")
+    coord.setValue(state, theta0)
+    coord.setSpeedValue(state, omega0)
     for k, m in zip(keys, muscles):
         m.setActivation(state, A.excitation(case, k, 0.0))
     model.equilibrateMuscles(state)
-    coord = model.getCoordinateSet().get("ankle_angle")
 
     manager = osim.Manager(model)
     manager.setIntegratorMethod(getattr(osim.Manager, "IntegratorMethod_" + method))
