@@ -567,3 +567,39 @@ fn a_call_not_allowed_now_or_not_provided_leaves_the_state() {
     assert_eq!(f.fmi_state(), "stepComplete");
     assert_eq!(f.do_step(0.0, 1e-3), OK);
 }
+
+// A start in motion: in prescribed kinematics the plant's velocity ----------
+
+#[test]
+fn prescribed_kinematics_starts_in_motion_like_forward_dynamics() {
+    for model in [1, 2] {
+        let (theta0, omega0) = (0.2, -2.0);
+        let fd = Fmu::new("motion-fd");
+        assert_eq!(fd.set_int("muscleModel", model), OK);
+        assert_eq!(fd.set_real("ankle.initialAngle", theta0), OK);
+        assert_eq!(fd.set_real("ankle.initialAngularVelocity", omega0), OK);
+        let pk = Fmu::new("motion-pk");
+        assert_eq!(pk.set_int("muscleModel", model), OK);
+        assert_eq!(pk.set_int("jointMode", 2), OK);
+        for f in [&fd, &pk] {
+            assert_eq!(f.setup(Some(1e-8), 0.0), OK);
+            assert_eq!(f.enter(), OK);
+            for (m, u) in MUSCLES.iter().zip(CASE2) {
+                assert_eq!(f.set_real(&format!("{m}.excitation"), u), OK);
+            }
+        }
+        assert_eq!(pk.set_real("ankle.angleIn", theta0), OK);
+        assert_eq!(pk.set_real("ankle.angularVelocityIn", omega0), OK);
+        assert_eq!(fd.exit(), OK, "{}", fd.last_message());
+        assert_eq!(pk.exit(), OK, "{}", pk.last_message());
+        for m in MUSCLES {
+            let name = format!("{m}.fiberVelocity");
+            let (a, b) = (fd.get_real(&name), pk.get_real(&name));
+            assert_eq!(a.to_bits(), b.to_bits(), "model {model}: {name}");
+            // Not at rest: the fiber moves with the path (MODEL.md 10).
+            assert!(a.abs() > 1e-4, "model {model}: {name} = {a}");
+            let len = format!("{m}.fiberLength");
+            assert_eq!(fd.get_real(&len).to_bits(), pk.get_real(&len).to_bits());
+        }
+    }
+}

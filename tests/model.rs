@@ -312,3 +312,66 @@ fn xml_start_values_are_the_rust_defaults() {
         assert!(ok, "{}: XML start {start}, Rust default {got:?}", v.name);
     }
 }
+
+/// MODEL.md 10, a start in motion, thesis model: at t = 0 the fiber moves
+/// at the velocity the dynamics give (dLM/dt of the initial state), and
+/// that velocity is the fiber's share of vMT = -r·omega0 as two springs in
+/// series, v = cos(alpha)·KT·vMT/(KT + KM), the stiffnesses taken here by
+/// central differences of the curves (fv held at fv(v)). At omega0 = 0 the
+/// fiber starts at rest.
+#[test]
+fn a_start_in_motion_shares_the_velocity_between_tendon_and_fiber() {
+    use ankle::fiber::{active_force_length, force_velocity, passive_force_length};
+    use ankle::pennation::cos_pennation;
+    use ankle::tendon::force_strain;
+    for (theta0, omega0) in [(0.0, 2.0), (0.3, -2.0), (-0.25, 4.0), (0.1, 0.0)] {
+        let mut p = ModelParams::default();
+        p.initial_angle = theta0;
+        p.initial_angular_velocity = omega0;
+        let mut sim = Simulation::new(p.clone());
+        for i in 0..4 {
+            sim.set_excitation(i, [0.02, 0.02, 0.02, 1.0][i]);
+        }
+        sim.initialize(0.0).unwrap();
+        let w = p.constants.width;
+        for (i, m) in p.muscles.iter().enumerate() {
+            let out = &sim.outputs().muscles[i];
+            let v = out.fiber_velocity;
+            let (lmt, slope) = m.path.length_and_slope::<f64>(theta0, &p.angle_range);
+            let vmt = slope * omega0;
+            if omega0 == 0.0 {
+                assert!(v.abs() < 1e-9, "{}: at rest v = {v}", m.key);
+                continue;
+            }
+            let h = FiberGeometry::of(m).thickness;
+            let (f0, l0, lts) = (
+                m.max_isometric_force,
+                m.optimal_fiber_length,
+                m.tendon_slack_length,
+            );
+            let fv = force_velocity(v, p.constants.vmax * l0);
+            let a = out.activation;
+            let fm_at = |lm: f64| {
+                let l = lm / l0;
+                (a * active_force_length(l, w) * fv + passive_force_length(l))
+                    * f0
+                    * cos_pennation(lm, h)
+            };
+            let along = |lm: f64| lm * cos_pennation(lm, h);
+            let ft = |lt: f64| force_strain((lt - lts) / lts) * f0;
+            let lm = out.fiber_length;
+            let d = 1e-7 * l0;
+            let km = (fm_at(lm + d) - fm_at(lm - d)) / (along(lm + d) - along(lm - d));
+            let lt = lmt - along(lm);
+            let kt = (ft(lt + d) - ft(lt - d)) / (2.0 * d);
+            let expected = cos_pennation(lm, h) * kt * vmt / (kt + km);
+            assert!(
+                (v - expected).abs() <= 1e-4 * vmt.abs(),
+                "{} at {theta0} rad, {omega0} rad/s: v = {v}, share {expected} of vMT {vmt}",
+                m.key
+            );
+            // The fiber takes a share, in the direction of vMT.
+            assert!(v * vmt > 0.0 && v.abs() < vmt.abs() / cos_pennation(lm, h));
+        }
+    }
+}

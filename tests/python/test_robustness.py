@@ -280,6 +280,7 @@ def test_nan_input_is_refused_with_error_naming_the_variable(md, vr, open_slave)
     initialize(fmu, vr)
     fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=STEP)
     before = fmu.getReal([vr("soleus.excitation")])[0]
+    saved = fmu.getFMUstate()
     n = len(log.records)
     with pytest.raises(FMICallException) as e:
         fmu.setReal([vr("soleus.excitation")], [math.nan])
@@ -290,8 +291,15 @@ def test_nan_input_is_refused_with_error_naming_the_variable(md, vr, open_slave)
     (_, _, category, message) = new[0]
     assert category == "logStatusError"
     assert "soleus.excitation" in message and "not finite" in message, message
-    # Nothing changed, and the instance goes on.
+    # Nothing changed; the instance is in the error state (FMI 2.0: no step
+    # until a saved state is restored or the instance reset) ...
     assert fmu.getReal([vr("soleus.excitation")])[0] == before
+    with pytest.raises(FMICallException):
+        fmu.doStep(currentCommunicationPoint=STEP, communicationStepSize=STEP)
+    assert "not allowed in state error" in log.messages()[-1]
+    # ... and a state saved before goes on.
+    fmu.setFMUstate(saved)
+    fmu.freeFMUstate(saved)
     fmu.doStep(currentCommunicationPoint=STEP, communicationStepSize=STEP)
 
 
@@ -315,6 +323,7 @@ def test_do_step_at_the_wrong_communication_point_is_an_error(md, vr, open_slave
     initialize(fmu, vr)
     fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=STEP)
     angle = fmu.getReal([vr("ankle.angle")])
+    saved = fmu.getFMUstate()
     for t in (0.0, 0.5, 2 * STEP, -STEP):
         n = len(log.records)
         with pytest.raises(FMICallException) as e:
@@ -323,6 +332,8 @@ def test_do_step_at_the_wrong_communication_point_is_an_error(md, vr, open_slave
         new = log.messages()[n:]
         assert len(new) == 1 and "currentCommunicationPoint" in new[0], new
         assert fmu.getReal([vr("ankle.angle")]) == angle
+        fmu.setFMUstate(saved)  # out of the error state
+    fmu.freeFMUstate(saved)
     # At the right time it goes on.
     fmu.doStep(currentCommunicationPoint=STEP, communicationStepSize=STEP)
     assert fmu.getReal([vr("ankle.angle")]) != angle
@@ -342,16 +353,21 @@ def test_meaningless_parameter_is_refused_at_exit_initialization(md, vr, open_sl
     fmu.enterInitializationMode()
     good = fmu.getReal([vr(name)])[0]
     fmu.setReal([vr(name)], [value])  # accepted here; checked when initialization ends
+    saved = fmu.getFMUstate()
     n = len(log.records)
     with pytest.raises(FMICallException) as e:
         fmu.exitInitializationMode()
     assert (e.value.function, e.value.status) == ("fmi2ExitInitializationMode", fmi2Error)
     errors = [m for (_, s, _, m) in log.since(n) if s == fmi2Error]
     assert errors and any(expect in m for m in errors), log.since(n)
-    # No step before initialization has ended ...
+    # No step: the instance is in the error state ...
     with pytest.raises(FMICallException):
         fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=STEP)
-    # ... but it can be corrected in initialization mode.
+    assert "not allowed in state error" in log.messages()[-1]
+    # ... but the state saved in initialization mode takes it back there,
+    # where the value can be corrected.
+    fmu.setFMUstate(saved)
+    fmu.freeFMUstate(saved)
     fmu.setReal([vr(name)], [good])
     fmu.exitInitializationMode()
     fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=STEP)
@@ -431,6 +447,7 @@ def test_messages_contain_no_percent_sign(md, vr, open_slave):
     with pytest.raises(FMICallException):
         fmu.setDebugLogging(True, ["%s%s%n"])
     fmu.setDebugLogging(True, [])  # everything on, logAll included
+    fmu.reset()  # out of the error state the refusal left
     initialize(fmu, vr)
     for value in (1.5, -0.5, math.nan):
         try:

@@ -7,8 +7,13 @@ Targets (issue 4): ankle angle within 0.05 deg and every tendon force within
 OpenSim RungeKuttaMerson at accuracy 1e-10). Writes the table of
 differences to out/validation/fmu_vs_opensim.md; plot_validation.py copies
 it into docs/validation.md.
+
+Starts in motion (issue 13, MODEL.md 10): the same targets from several
+initial angles and angular velocities of both signs, OpenSim run live from
+the same state (out/validation/start_in_motion_vs_opensim.md).
 """
 
+import math
 import os
 import sys
 from pathlib import Path
@@ -34,11 +39,11 @@ def fmu_path():
     return path
 
 
-def fmu_run(case):
-    """The FMU's run of `case` in compare.py's columns."""
-    r = run_case.simulate_case(
-        fmu_path(), case, step=1e-3, tolerance=1e-10, start_values={"muscleModel": THELEN2003}
-    )
+def fmu_run(case, theta0=0.0, omega0=0.0):
+    """The FMU's run of `case` from angle theta0 and velocity omega0, in
+    compare.py's columns."""
+    start = {"muscleModel": THELEN2003, "ankle.initialAngle": theta0, "ankle.initialAngularVelocity": omega0}
+    r = run_case.simulate_case(fmu_path(), case, step=1e-3, tolerance=1e-10, start_values=start)
     run = {"time": list(r["time"]), "theta": list(r["ankle.angle"]), "omega": list(r["ankle.angularVelocity"])}
     keys = ["soleus"] if case == 1 else A.KEYS
     for k in keys:
@@ -60,6 +65,45 @@ def test_thelen2003_fmu_matches_opensim(case):
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "fmu_vs_opensim.md").write_text(compare.markdown_table(dict(sorted(_results.items()))))
     print(compare.markdown_table({case: diffs}))
+    assert_within_targets(f"case {case}", diffs)
+
+
+def assert_within_targets(what, diffs):
     for name, v, unit, at, target in diffs:
         if target is not None:
-            assert v <= target, f"case {case}: {name} differs by {v:.3g} {unit} at t = {at} (target {target})"
+            assert v <= target, f"{what}: {name} differs by {v:.3g} {unit} at t = {at} (target {target})"
+
+
+# Starts in motion (MODEL.md 10): OpenSim's equilibrateMuscles gives each
+# fiber its share of the path's velocity, and so must the FMU. Angles in deg
+# and velocities in rad/s of both signs, inside the fitted range; OpenSim is
+# run live from the same angle and speed (opensim_model.run_case).
+MOTION_STARTS = [
+    (2, 20.0, -2.0),
+    (2, 0.0, 1.0),
+    (2, -15.0, 3.0),
+    (2, 10.0, -4.0),
+    (1, 0.0, -1.0),
+    (1, -10.0, 2.0),
+]
+
+
+@pytest.mark.parametrize("case, theta0_deg, omega0", MOTION_STARTS)
+def test_thelen2003_start_in_motion_matches_opensim(case, theta0_deg, omega0):
+    import opensim_model
+
+    theta0 = math.radians(theta0_deg)
+    header, rows = opensim_model.run_case(case, theta0=theta0, omega0=omega0)
+    ref = {h: [r[i] for r in rows] for i, h in enumerate(header)}
+    diffs = compare.differences(ref, fmu_run(case, theta0, omega0))
+    key = f"{case}, {theta0_deg:g} deg, {omega0:g} rad/s"
+    _motion_results[key] = diffs
+    OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / "start_in_motion_vs_opensim.md").write_text(compare.markdown_table(_motion_results))
+    print(compare.markdown_table({key: diffs}))
+    assert_within_targets(key, diffs)
+    # Both runs really start in motion.
+    assert ref["omega"][0] == pytest.approx(omega0) and ref["theta"][0] == pytest.approx(theta0)
+
+
+_motion_results = {}
