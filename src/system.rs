@@ -83,14 +83,23 @@ impl Inputs {
     }
 
     /// Muscle `i`'s excitation at `t` and its time derivative there: the
-    /// line from `t_ref`, clamped to [0, 1] (where it is clamped the
-    /// derivative is 0).
+    /// line from `t_ref`, clamped to [0, 1]. Where it is clamped the
+    /// derivative is 0, also on the bound itself when the line points out
+    /// of [0, 1] (the derivative from the right: an excitation held at 1
+    /// with a rising line is constant, and the integrator must not see the
+    /// line's slope there).
+    ///
+    /// A line that leaves [0, 1] within the smallest time step the
+    /// integrator can resolve at `t` (16 ulp of t) is at its bound already:
+    /// a derivative of 1e300 is a jump, and its slope must not reach the
+    /// integrator either.
     pub fn excitation_at(&self, i: usize, t: f64) -> (f64, f64) {
         let du = self.excitation_rate[i];
         let u = self.excitation[i] + du * (t - self.t_ref);
-        if u < 0.0 {
+        let ahead = u + du * (16.0 * f64::EPSILON * t.abs());
+        if u < 0.0 || ahead < 0.0 || (u <= 0.0 && du <= 0.0) {
             (0.0, 0.0)
-        } else if u > 1.0 {
+        } else if u > 1.0 || ahead > 1.0 || (u >= 1.0 && du >= 0.0) {
             (1.0, 0.0)
         } else {
             (u, du)
@@ -230,17 +239,26 @@ impl AnkleSystem {
         )
     }
 
-    /// Records which guards acted in one evaluation of muscle `i`.
-    fn observe(&mut self, i: usize, guards: Guards) {
-        observe(&mut self.observed, i, guards);
-    }
-
-    /// theta' and omega' given the muscles' total moment (and records
-    /// whether the angle is outside the fitted range).
-    fn joint_rates(&mut self, t: f64, y: &[f64], moment: f64) -> (f64, f64) {
+    /// Records which guards act at the accepted solution `y` and whether
+    /// its angle is outside the fitted range (for the one-time warnings:
+    /// trial stages and rejected steps, which may wander far, are not seen).
+    pub fn observe_solution(&mut self, y: &[f64]) {
+        for i in 0..self.params.muscles.len() {
+            if !self.params.muscles[i].enabled {
+                continue;
+            }
+            let guards = self.muscle_state(i, y).guards;
+            let g = &mut self.observed.guards[i];
+            g.force_velocity_clamped |= guards.force_velocity_clamped;
+            g.fiber_at_min_length |= guards.fiber_at_min_length;
+        }
         if !self.params.angle_range.contains(y[THETA]) {
             self.observed.left_angle_range = true;
         }
+    }
+
+    /// theta' and omega' given the muscles' total moment.
+    fn joint_rates(&self, t: f64, y: &[f64], moment: f64) -> (f64, f64) {
         self.joint_rates_at(y, moment, self.inputs.external_moment_at(t))
     }
 
@@ -387,7 +405,6 @@ impl AnkleSystem {
             } else {
                 MuscleDual::from(0.0)
             };
-            self.observe(i, s.guards);
             let (u, du_dt) = self.inputs.excitation_at(i, t);
             if du_dt != 0.0 {
                 // d(da/dt)/du from a dual number seeded in u.
@@ -432,13 +449,6 @@ impl AnkleSystem {
     }
 }
 
-/// Records in `observed` which guards acted in one evaluation of muscle `i`.
-fn observe(observed: &mut Observed, i: usize, guards: Guards) {
-    let g = &mut observed.guards[i];
-    g.force_velocity_clamped |= guards.force_velocity_clamped;
-    g.fiber_at_min_length |= guards.fiber_at_min_length;
-}
-
 /// The muscles' rates (da/dt, dLM/dt) into `dydt` at state `y` and
 /// excitations `u(i)`, in any scalar; returns their total moment. A
 /// disabled muscle is out of the network: frozen (rates 0), exerting
@@ -479,14 +489,13 @@ impl StiffSystem for AnkleSystem {
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let inputs = &self.inputs;
-        let observed = &mut self.observed;
         let moment = muscle_rates::<f64>(
             &self.muscles,
             &self.params,
             y,
             |i| inputs.excitation_at(i, t).0,
             dydt,
-            |i, s| observe(observed, i, s.guards),
+            |_, _| {},
         );
         (dydt[THETA], dydt[OMEGA]) = self.joint_rates(t, y, moment);
     }
@@ -513,6 +522,10 @@ impl StiffSystem for AnkleSystem {
 
     fn event_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
         self.indicators(t, y, z)
+    }
+
+    fn accepted(&mut self, _t: f64, y: &[f64]) {
+        self.observe_solution(y);
     }
 }
 

@@ -39,6 +39,8 @@ pub struct Instance<M> {
     pub logger: Logger,
     /// Time of the last completed communication point.
     pub last_successful_time: f64,
+    /// fmi2SetupExperiment's stop time, if defined: no step ends after it.
+    pub stop_time: Option<f64>,
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -50,6 +52,7 @@ impl<M: FmuModel> Instance<M> {
             state: State::Instantiated,
             interface,
             logger,
+            stop_time: None,
         }
     }
 

@@ -105,8 +105,7 @@ impl Simulation {
     }
 
     /// The state derivatives at the current time, state and inputs into
-    /// `dx` (fmi2GetDerivatives). Records the guards that act, for the
-    /// one-time warnings.
+    /// `dx` (fmi2GetDerivatives).
     pub fn derivatives(&mut self, scratch: &mut Scratch, dx: &mut [f64]) {
         scratch.fit(self.y.len(), self.system.params.muscles.len());
         self.evaluation_point(&mut scratch.y);
@@ -115,6 +114,14 @@ impl Simulation {
             dx[THETA] = 0.0;
             dx[OMEGA] = 0.0;
         }
+    }
+
+    /// Records the guards that act at the current state (an importer's
+    /// accepted step, fmi2CompletedIntegratorStep), for the one-time warnings.
+    pub fn observe_solution(&mut self, scratch: &mut Scratch) {
+        scratch.fit(self.y.len(), self.system.params.muscles.len());
+        self.evaluation_point(&mut scratch.y);
+        self.system.observe_solution(&scratch.y);
     }
 
     /// The derivative of state `k` alone (fmi2GetReal of a derivative

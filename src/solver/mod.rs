@@ -63,4 +63,9 @@ pub trait StiffSystem {
     }
     /// The event indicators at (t, y) into `z` (length `event_count`).
     fn event_indicators(&self, _t: f64, _y: &[f64], _z: &mut [f64]) {}
+    /// Called once per accepted step with the solution there: what the
+    /// system wants to observe of its solution (guards that act, ranges
+    /// left) belongs here, not in `rhs`, which also sees trial stages and
+    /// rejected steps.
+    fn accepted(&mut self, _t: f64, _y: &[f64]) {}
 }

@@ -732,10 +732,6 @@ impl Rosenbrock {
                 }
             }
             if err <= 1.0 {
-                if events {
-                    // The indicators at the step's end start the next step.
-                    sys.event_indicators(t_new, &self.y_new, &mut self.z0);
-                }
                 if !last {
                     // f, J and f_t at the new point start the next step; a
                     // non-finite f there means the step left the domain:
@@ -756,9 +752,14 @@ impl Rosenbrock {
                     }
                     core::mem::swap(&mut self.f0, &mut self.fu);
                 }
+                if events {
+                    // The indicators at the step's end start the next step.
+                    sys.event_indicators(t_new, &self.y_new, &mut self.z0);
+                }
                 y.copy_from_slice(&self.y_new);
                 t = t_new;
                 self.stats.accepted += 1;
+                sys.accepted(t, y);
 
                 let h_cand = if fixed.is_some() || at_event {
                     // After an event the step ended early by choice, not by
