@@ -134,44 +134,24 @@ fn model_exchange_state_machine_and_refusals() {
     let f = me_instance("me-states");
     let x = states(&f);
     unsafe {
-        // A Co-Simulation function in Model Exchange: refused by the table.
+        // A Co-Simulation function in Model Exchange: refused by the table,
+        // not run, the state kept.
         assert_eq!(lib().fmi2DoStep(f.c, 0.0, 1e-3, 1), ERROR);
         assert!(
             f.last_message().contains("not allowed"),
             "{}",
             f.last_message()
         );
-        // Wrong size, null, non-finite: refused, the states unchanged.
-        assert_eq!(lib().fmi2SetContinuousStates(f.c, x.as_ptr(), 3), ERROR);
-        assert!(f.last_message().contains("nx = 3"), "{}", f.last_message());
-        assert_eq!(
-            lib().fmi2SetContinuousStates(f.c, std::ptr::null(), N),
-            ERROR
-        );
-        let mut bad = x.clone();
-        bad[3] = f64::NAN;
-        assert_eq!(set_states(&f, &bad), ERROR);
-        assert!(
-            f.last_message().contains("not finite"),
-            "{}",
-            f.last_message()
-        );
-        assert_eq!(states(&f), x);
         let mut z = vec![0.0; NZ];
-        assert_eq!(
-            lib().fmi2GetEventIndicators(f.c, z.as_mut_ptr(), NZ - 1),
-            ERROR
-        );
         assert_eq!(lib().fmi2GetEventIndicators(f.c, z.as_mut_ptr(), NZ), OK);
         assert!(z.iter().all(|v| v.is_finite()));
-        assert_eq!(lib().fmi2SetTime(f.c, f64::INFINITY), ERROR);
         let mut nominal = vec![0.0; N];
         assert_eq!(
             lib().fmi2GetNominalsOfContinuousStates(f.c, nominal.as_mut_ptr(), N),
             OK
         );
         assert_eq!(nominal[3], 0.05); // the soleus's L0
-                                      // Event mode: no continuous-state setting there.
+                                      // Event mode: no continuous-state setting there (refused, not run).
         assert_eq!(lib().fmi2EnterEventMode(f.c), OK);
         assert_eq!(set_states(&f, &x), ERROR);
         let mut info = std::mem::zeroed::<fmi2EventInfo>();
@@ -187,6 +167,33 @@ fn model_exchange_state_machine_and_refusals() {
         let cs = case2_instance("me-in-cs", [0.02, 0.02, 0.02, 1.0]);
         assert_eq!(lib().fmi2SetTime(cs.c, 0.0), ERROR);
         assert_eq!(lib().fmi2Terminate(f.c), OK);
+    }
+    // Bad arguments: refused with a message, the states unchanged; the
+    // instance is then in the error state (FMI 2.0 2.1.3), where the states
+    // can still be read.
+    let mut nan = x.clone();
+    nan[3] = f64::NAN;
+    let refusals: [(&str, &dyn Fn(&Fmu) -> fmi2Status); 5] = [
+        ("nx = 3", &|f| unsafe {
+            lib().fmi2SetContinuousStates(f.c, x.as_ptr(), 3)
+        }),
+        ("null", &|f| unsafe {
+            lib().fmi2SetContinuousStates(f.c, std::ptr::null(), N)
+        }),
+        ("not finite", &|f| set_states(f, &nan)),
+        ("ni = 45", &|f| unsafe {
+            let mut z = vec![0.0; NZ];
+            lib().fmi2GetEventIndicators(f.c, z.as_mut_ptr(), NZ - 1)
+        }),
+        ("not finite", &|f| unsafe {
+            lib().fmi2SetTime(f.c, f64::INFINITY)
+        }),
+    ];
+    for (k, (message, call)) in refusals.iter().enumerate() {
+        let f = me_instance(&format!("me-refuse-{k}"));
+        assert_eq!(call(&f), ERROR);
+        assert!(f.last_message().contains(message), "{}", f.last_message());
+        assert_eq!(states(&f), x);
     }
 }
 
