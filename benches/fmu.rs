@@ -7,15 +7,19 @@
 //!     cargo bench --bench fmu -- quick   # fewer repetitions
 //!     cargo bench --bench fmu -- throughput   # only the threads table
 //!     cargo bench --bench fmu -- profile [case3] [tol=1e-8]   # one scenario, for a profiler
+//!     cargo bench --bench fmu -- me      # only the Model Exchange table
 //!
 //! Work counters (steps, rejections, evaluations) come from running the same
 //! scenario on `ankle::simulation::Simulation`, which is what the FMU runs
 //! inside: the numbers are bit-identical to the FMU's.
 
+use ankle::fmi2::me::*;
 use ankle::fmi2::*;
 use ankle::params::ModelParams;
 use ankle::simulation::Simulation;
+use ankle::solver::StiffSystem;
 use ankle::variables::{by_name, Causality, GUID, VARIABLES};
+use ankle::variables::{DERIVATIVE_VRS, STATE_VRS};
 use fmi_sys::fmi2::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -218,6 +222,10 @@ fn main() {
         throughput(quick);
         return;
     }
+    if std::env::args().any(|a| a == "me") {
+        model_exchange(quick);
+        return;
+    }
     if std::env::args().any(|a| a == "profile") {
         // For a profiler (callgrind, perf): case 2 (or `case3`), 1 ms, 1e-6
         // (or `tol=1e-8` etc.), 20 runs (ANKLE_BENCH_RUNS overrides).
@@ -298,6 +306,146 @@ fn main() {
     throughput(quick);
     println!();
     duration_scaling(quick);
+    println!();
+    model_exchange(quick);
+}
+
+/// Best time per call of `f` in ns over `rounds` rounds of `n` calls, and
+/// the heap allocations per call counted in one further round.
+fn per_call(n: usize, rounds: usize, mut f: impl FnMut(usize)) -> (f64, f64) {
+    let mut best = f64::INFINITY;
+    for _ in 0..rounds {
+        let start = Instant::now();
+        for k in 0..n {
+            f(k);
+        }
+        best = best.min(start.elapsed().as_secs_f64() / n as f64);
+    }
+    let before = ALLOCS.load(Ordering::Relaxed);
+    COUNTING.store(true, Ordering::Relaxed);
+    for k in 0..n {
+        f(k);
+    }
+    COUNTING.store(false, Ordering::Relaxed);
+    let allocs = (ALLOCS.load(Ordering::Relaxed) - before) as f64 / n as f64;
+    (best * 1e9, allocs)
+}
+
+/// Model Exchange's cost (issue 12): fmi2SetContinuousStates +
+/// fmi2GetDerivatives, fmi2GetEventIndicators, and a full 10x10 Jacobian
+/// from fmi2GetDirectionalDerivative (one known per call), next to the
+/// crate's own right-hand side and dual-number Jacobian at the same states
+/// (case 2's start, perturbed per call so nothing is cached).
+fn model_exchange(quick: bool) {
+    let (n, rounds) = if quick { (20_000, 3) } else { (200_000, 5) };
+    let mut sim = Simulation::new(ModelParams::default());
+    for (i, u) in excitation(Case::Two, 0.0, 0).iter().enumerate() {
+        sim.set_excitation(i, *u);
+    }
+    sim.initialize(0.0).unwrap();
+    let x0 = sim.state().to_vec();
+    let point = |k: usize, x: &mut [f64]| {
+        x.copy_from_slice(&x0);
+        x[0] += 1e-9 * (k % 7) as f64;
+    };
+    let mut sys = sim.system().clone();
+    let mut x = x0.clone();
+    let mut dx = vec![0.0; x0.len()];
+    let mut dfdt = vec![0.0; x0.len()];
+    let rows = [
+        (
+            "crate: AnkleSystem::rhs",
+            per_call(n, rounds, |k| {
+                point(k, &mut x);
+                sys.rhs(0.0, &x, &mut dx);
+            }),
+        ),
+        (
+            "crate: AnkleSystem::jacobian (dual numbers, arrow blocks)",
+            per_call(n, rounds, |k| {
+                point(k, &mut x);
+                sys.jacobian(0.0, &x, &mut dfdt);
+            }),
+        ),
+    ];
+    let cb = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let guid = std::ffi::CString::new(GUID).unwrap();
+    let nz = ankle::variables::NUMBER_OF_EVENT_INDICATORS;
+    let mut z = vec![0.0; nz];
+    let mut column = vec![0.0; x0.len()];
+    let fmu_rows = unsafe {
+        let c = fmi2Instantiate(
+            c"bench-me".as_ptr(),
+            fmi2Type_fmi2ModelExchange,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        fmi2SetupExperiment(c, 1, 1e-6, 0.0, 0, 0.0);
+        fmi2EnterInitializationMode(c);
+        let exc: Vec<u32> = MUSCLES
+            .iter()
+            .map(|m| vr(&format!("{m}.excitation")))
+            .collect();
+        let u = excitation(Case::Two, 0.0, 0);
+        fmi2SetReal(c, exc.as_ptr(), 4, u.as_ptr());
+        fmi2ExitInitializationMode(c);
+        let mut info = std::mem::zeroed::<fmi2EventInfo>();
+        fmi2NewDiscreteStates(c, &mut info);
+        fmi2EnterContinuousTimeMode(c);
+        let nx = x0.len();
+        let rows = [
+            (
+                "FMU: fmi2SetContinuousStates + fmi2GetDerivatives",
+                per_call(n, rounds, |k| {
+                    point(k, &mut x);
+                    fmi2SetContinuousStates(c, x.as_ptr(), nx);
+                    fmi2GetDerivatives(c, dx.as_mut_ptr(), nx);
+                }),
+            ),
+            (
+                "FMU: fmi2SetContinuousStates + fmi2GetEventIndicators",
+                per_call(n, rounds, |k| {
+                    point(k, &mut x);
+                    fmi2SetContinuousStates(c, x.as_ptr(), nx);
+                    fmi2GetEventIndicators(c, z.as_mut_ptr(), nz);
+                }),
+            ),
+            (
+                "FMU: fmi2SetContinuousStates + 10 fmi2GetDirectionalDerivative (full Jacobian)",
+                per_call(n / 10, rounds, |k| {
+                    point(k, &mut x);
+                    fmi2SetContinuousStates(c, x.as_ptr(), nx);
+                    for known in &STATE_VRS {
+                        fmi2GetDirectionalDerivative(
+                            c,
+                            DERIVATIVE_VRS.as_ptr(),
+                            nx,
+                            known,
+                            1,
+                            &1.0,
+                            column.as_mut_ptr(),
+                        );
+                    }
+                }),
+            ),
+        ];
+        fmi2FreeInstance(c);
+        rows
+    };
+    println!("| Model Exchange (case 2 start) | time per call | heap allocations per call |");
+    println!("|---|---|---|");
+    for (name, (ns, allocs)) in rows.iter().chain(&fmu_rows) {
+        println!("| {name} | {ns:.0} ns | {allocs:.2} |");
+    }
 }
 
 fn fmt_time(s: f64) -> String {

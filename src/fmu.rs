@@ -95,10 +95,6 @@ impl AnkleFmu {
         f: impl FnOnce(&mut Simulation, &mut Scratch) -> R,
     ) -> Result<R, String> {
         if self.phase == Phase::Running {
-            if self.outputs_stale {
-                self.sim.refresh_outputs(&mut self.scratch);
-                self.outputs_stale = false;
-            }
             return Ok(f(&mut self.sim, &mut self.scratch));
         }
         let (sim, start) = (&self.sim, self.start_time);

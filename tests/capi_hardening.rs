@@ -559,10 +559,8 @@ fn a_call_not_allowed_now_or_not_provided_leaves_the_state() {
     assert_eq!(f.setup(None, 0.0), ERROR);
     assert_eq!(f.enter(), ERROR);
     assert_eq!(f.fmi_state(), "stepComplete");
-    // Not provided (capability flag false): the same.
-    let r = vr("ankle.moment");
-    let (order, mut v) = (1, 0.0);
-    let st = unsafe { lib().fmi2GetRealOutputDerivatives(f.c, &r, 1, &order, &mut v) };
+    // Not provided (fmi2DoStep is synchronous: nothing to cancel): the same.
+    let st = unsafe { lib().fmi2CancelStep(f.c) };
     assert_eq!(st, ERROR);
     assert_eq!(f.fmi_state(), "stepComplete");
     assert_eq!(f.do_step(0.0, 1e-3), OK);

@@ -186,7 +186,7 @@ impl Simulation {
         &self,
         scratch: &mut Scratch,
         knowns: impl Iterator<Item = (Known, f64)>,
-        unknowns: impl Iterator<Item = Unknown>,
+        unknowns: impl Iterator<Item = Unknown> + Clone,
         dv_unknown: &mut [f64],
     ) {
         let n = self.system.params.muscles.len();
@@ -220,7 +220,16 @@ impl Simulation {
             scratch.fd[THETA] = c(0.0);
             scratch.fd[OMEGA] = c(0.0);
         }
-        let joint = self.system.outputs_into(&scratch.yd, &mut scratch.outs);
+        // The outputs' pass only when an output is asked for.
+        let joint = if unknowns.clone().any(|u| matches!(u, Unknown::Output(_))) {
+            self.system.outputs_into(&scratch.yd, &mut scratch.outs)
+        } else {
+            crate::outputs::JointOutputs {
+                angle: scratch.yd[THETA],
+                angular_velocity: scratch.yd[OMEGA],
+                moment: c(0.0),
+            }
+        };
         for (out, unknown) in dv_unknown.iter_mut().zip(unknowns) {
             let value = match unknown {
                 Unknown::Derivative(k) => Some(scratch.fd[k]),
