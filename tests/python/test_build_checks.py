@@ -85,11 +85,24 @@ def test_a_variable_handled_in_rust_and_removed_from_the_xml_fails_the_build(cra
     index = names.index("ankle.moment") + 1
     text = re.sub(r'    <ScalarVariable name="ankle.moment".*?</ScalarVariable>\n', "", text, flags=re.S)
 
+    def shift(i):
+        return i - 1 if i > index else i
+
     def renumber(m):
         i = int(m.group(1))
-        return "" if i == index else f'      <Unknown index="{i - 1 if i > index else i}"/>\n'
+        return "" if i == index else f'      <Unknown index="{shift(i)}"/>\n'
 
     text = re.sub(r'      <Unknown index="(\d+)"/>\n', renumber, text)
+    # The indices in derivative= and in the Derivatives' Unknowns and
+    # dependencies (none of which is the removed output) shift too.
+    text = re.sub(r'derivative="(\d+)"', lambda m: f'derivative="{shift(int(m.group(1)))}"', text)
+    text = re.sub(
+        r'<Unknown index="(\d+)" dependencies="([\d ]*)"/>',
+        lambda m: '<Unknown index="{}" dependencies="{}"/>'.format(
+            shift(int(m.group(1))), " ".join(str(shift(int(d))) for d in m.group(2).split())
+        ),
+        text,
+    )
     xml.write_text(text)
     r = check(crate)
     assert r.returncode != 0 and "the variable list changed" in r.stderr, r.stderr[-3000:]
