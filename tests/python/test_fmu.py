@@ -40,6 +40,16 @@ def test_model_description(model_description):
     assert md.fmiVersion == "2.0"
     assert md.coSimulation is not None, "no CoSimulation element"
     assert md.coSimulation.modelIdentifier == "ankle"
+    # Model Exchange from the same binary (issue 12).
+    assert md.modelExchange is not None, "no ModelExchange element"
+    assert md.modelExchange.modelIdentifier == "ankle"
+    for interface in (md.modelExchange, md.coSimulation):
+        assert interface.providesDirectionalDerivative
+    assert md.coSimulation.maxOutputDerivativeOrder == 1
+    assert md.numberOfEventIndicators == 46
+    states = [d.variable.derivative.name for d in md.derivatives]
+    assert states[:2] == ["ankle.state.angle", "ankle.state.angularVelocity"]
+    assert len(states) == 2 + 2 * len(MUSCLES)
     de = md.defaultExperiment
     assert de is not None, "no DefaultExperiment"
     assert (float(de.startTime), float(de.stopTime)) == (0.0, 0.2)
