@@ -325,9 +325,11 @@ fn a_start_in_motion_shares_the_velocity_between_tendon_and_fiber() {
     use ankle::pennation::cos_pennation;
     use ankle::tendon::force_strain;
     for (theta0, omega0) in [(0.0, 2.0), (0.3, -2.0), (-0.25, 4.0), (0.1, 0.0)] {
-        let mut p = ModelParams::default();
-        p.initial_angle = theta0;
-        p.initial_angular_velocity = omega0;
+        let p = ModelParams {
+            initial_angle: theta0,
+            initial_angular_velocity: omega0,
+            ..ModelParams::default()
+        };
         let mut sim = Simulation::new(p.clone());
         for i in 0..4 {
             sim.set_excitation(i, [0.02, 0.02, 0.02, 1.0][i]);

@@ -990,7 +990,8 @@ fn step_end(now: f64, t: f64, h: f64, stop: Option<f64>) -> Result<f64, String> 
     let end = t + h;
     // Not later by at least what the integrator can resolve at `now` (below
     // it, now + dt == now for its steps): no step.
-    if !(end - now > 16.0 * f64::EPSILON * now.abs()) {
+    // (`end` is finite: `t` and `h` are; NaN cannot reach this comparison.)
+    if end - now <= 16.0 * f64::EPSILON * now.abs() {
         return Err(format!(
             "the step would end at {end}, not later than the FMU's current time {now} (currentCommunicationPoint = {t}, communicationStepSize = {h}); the FMU's time never decreases"
         ));

@@ -53,9 +53,9 @@ pub trait CoSimModel: Sized + Clone {
     /// again.
     fn set_input_derivative(&mut self, var: &VarInfo, value: f64) -> Result<(), String>;
 
-    /// fmi2SetupExperiment, the arguments checked finite (the tolerance
-    /// > 0). `Some(w)`: done with a warning (a tolerance clamped into what
-    /// the model can honour).
+    /// fmi2SetupExperiment, the arguments checked finite (and the tolerance
+    /// positive). `Some(w)`: done with a warning (a tolerance clamped into
+    /// what the model can honour).
     fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) -> Option<String>;
 
     /// fmi2EnterInitializationMode.

@@ -1,5 +1,18 @@
 //! The FMI 2.0 Co-Simulation state machine (FMI 2.0.4 specification,
 //! section 4.2.4): which function may be called in which state, as one table.
+//!
+//! How the state changes on refusals (FMI 2.0 section 2.1.3: after
+//! fmi2Error "the simulation cannot be continued with this FMU instance"
+//! until fmi2SetFMUstate or fmi2Reset):
+//! - a function answering fmi2Error enters [`State::Error`] (the call itself
+//!   changed nothing else), where [`allowed`] leaves the reads, the
+//!   FMU-state functions, fmi2Reset, fmi2FreeInstance and
+//!   fmi2SetDebugLogging;
+//! - a call this table does not allow in the current state, and a function
+//!   the FMU does not provide, are not run and keep the state (as the
+//!   Reference FMUs' `allowedState` does);
+//! - fmi2Discard from fmi2DoStep enters [`State::StepFailed`]; a panic
+//!   enters [`State::Fatal`].
 
 /// The states of a Co-Simulation slave.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

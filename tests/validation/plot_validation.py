@@ -103,6 +103,7 @@ def main():
     subprocess.run([sys.executable, "-m", "pytest", "-q", os.path.join(HERE, "test_fmu_vs_opensim.py")],
                    cwd=ROOT, check=True)
     tables["fmu"] = open(os.path.join(ROOT, "out", "validation", "fmu_vs_opensim.md")).read()
+    tables["motion"] = open(os.path.join(ROOT, "out", "validation", "start_in_motion_vs_opensim.md")).read()
     doc = os.path.join(ROOT, "docs", "validation.md")
     text = open(doc).read()
     for name, body in tables.items():
