@@ -7,6 +7,7 @@ use crate::params::{
     ActivationInit, ControlMode, FiberInit, ModelParams, MuscleModel, MuscleParams,
 };
 use crate::pennation::{cos_pennation, COS_MAX_PENNATION};
+use crate::scalar::Scalar;
 use crate::system::{activation_index, fiber_length_index, OMEGA, THETA};
 use crate::tendon::{force_strain, strain_at_force};
 use crate::thelen2003::{self, EquilibriumStatus};
@@ -39,6 +40,25 @@ pub enum FiberStart {
 /// force balance); it settles in a handful.
 const MOTION_ITERATIONS: usize = 100;
 
+/// The two sides of the force balance at fiber length `lm` (MODEL.md 10):
+/// the tendon force FT(lMT - LM·cos(alpha)), the fiber's force along the
+/// tendon (a·fl·fv·F0 + fpe·F0)·cos(alpha) with fv the force-velocity
+/// factor (fv(0) for a fiber at rest), and the fiber's length along the
+/// tendon LM·cos(alpha). Generic, so that dual numbers give the springs'
+/// stiffnesses from the same expressions ([`series_stiffness`]).
+fn balance<S: Scalar>(m: &MuscleParams, width: f64, lmt: f64, a: f64, fv: f64, lm: S) -> (S, S, S) {
+    let geo = FiberGeometry::of(m);
+    let f0 = m.max_isometric_force;
+    let lts = m.tendon_slack_length;
+    let cos_a = cos_pennation(lm, geo.thickness);
+    let along = lm * cos_a;
+    let ft = force_strain((-along + lmt - lts) / lts) * f0;
+    let l = lm / m.optimal_fiber_length;
+    // (a·fl)·fv·F0 in this order: the rest equilibrium's rounding as before.
+    let fiber = active_force_length(l, width) * a * fv * f0 + passive_force_length(l) * f0;
+    (ft, fiber * cos_a, along)
+}
+
 /// The equilibrium residual at fiber length `lm` (MODEL.md 10):
 /// FT(lMT - LM·cos(alpha)) - (a·fl·fv·F0 + fpe·F0)·cos(alpha), with fv the
 /// force-velocity factor: fv(0) for a fiber at rest.
@@ -50,14 +70,8 @@ pub fn equilibrium_residual(
     fv: f64,
     lm: f64,
 ) -> f64 {
-    let geo = FiberGeometry::of(m);
-    let f0 = m.max_isometric_force;
-    let cos_a = cos_pennation(lm, geo.thickness);
-    let lt = lmt - lm * cos_a;
-    let ft = force_strain((lt - m.tendon_slack_length) / m.tendon_slack_length) * f0;
-    let l = lm / m.optimal_fiber_length;
-    let fiber = a * active_force_length(l, width) * fv * f0 + passive_force_length(l) * f0;
-    ft - fiber * cos_a
+    let (ft, fiber, _) = balance(m, width, lmt, a, fv, lm);
+    ft - fiber
 }
 
 /// The longest fiber length in equilibrium (MODEL.md 10) with force-velocity
@@ -106,7 +120,8 @@ pub fn equilibrium_fiber_length(
 
 /// The thesis model's springs in series (MODEL.md 10) at fiber length `lm`
 /// with force-velocity factor `fv` held: (KT, KM, cos(alpha)), KT = dFT/dlT,
-/// KM = d(FM·cos(alpha))/d(LM·cos(alpha)).
+/// KM = d(FM·cos(alpha))/d(LM·cos(alpha)). Both from one dual-number pass
+/// of [`balance`]: lT = lMT - LM·cos(alpha), so dFT/dLM = -KT·d(LM·cos)/dLM.
 fn series_stiffness(
     m: &MuscleParams,
     width: f64,
@@ -115,20 +130,8 @@ fn series_stiffness(
     fv: f64,
     lm: f64,
 ) -> (f64, f64, f64) {
-    let geo = FiberGeometry::of(m);
-    let (f0, l0, lts) = (
-        m.max_isometric_force,
-        m.optimal_fiber_length,
-        m.tendon_slack_length,
-    );
-    let x = Dual64::new(lm, 1.0);
-    let cos_a = cos_pennation(x, geo.thickness);
-    let along = x * cos_a;
-    let l = x / l0;
-    let fm_at = (active_force_length(l, width) * (a * fv) + passive_force_length(l)) * cos_a * f0;
-    let lt = Dual64::new(lmt - along.re, 1.0);
-    let kt = (force_strain((lt - lts) / lts) * f0).eps;
-    (kt, fm_at.eps / along.eps, cos_a.re)
+    let (ft, fiber, along) = balance(m, width, lmt, a, fv, Dual64::new(lm, 1.0));
+    (-ft.eps / along.eps, fiber.eps / along.eps, along.re / lm)
 }
 
 /// A start in motion (MODEL.md 10): the fiber length at which the force

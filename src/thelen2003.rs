@@ -533,25 +533,17 @@ pub struct Equilibrium {
 /// one (dual numbers), which is the expression OpenSim writes out in
 /// `calcDFmATDlce` and `calcDFseDlce`.
 pub fn equilibrium(m: &MuscleParams, p: &ThelenParams, lmt: f64, a: f64, fv: f64) -> Equilibrium {
-    use num_dual::{Dual64, DualNum};
+    use num_dual::Dual64;
     let pen = Pennation::of(m, p);
     let f0 = m.max_isometric_force;
-    let l0 = m.optimal_fiber_length;
     let lts = m.tendon_slack_length;
     let tol = (1e-8 * f0).max(SIGNIFICANT_REAL * 10.0);
     let max_iter = 20;
 
     // Force error FmAT - Ft and its derivative with respect to lce.
     let ferr = |lce: f64| -> (f64, f64) {
-        let x = Dual64::new(lce, 1.0);
-        let phi = pen.angle(x);
-        let cos_phi = phi.cos();
-        let tl = -(x * cos_phi) + lmt;
-        let ln = x / l0;
-        let fal = active_force_length(ln, p);
-        let fpe = passive_force_length(ln, p);
-        let fse = tendon_force_strain(tl / lts - 1.0, p);
-        let e = (fal * (a * fv) + fpe) * cos_phi * f0 - fse * f0;
+        let (fm_at, ft, _) = balance(&pen, m, p, (lmt, a, fv), Dual64::new(lce, 1.0));
+        let e = fm_at - ft;
         (e.re, e.eps)
     };
     let tendon_force = |lce: f64| -> f64 {
@@ -684,10 +676,36 @@ pub fn force_velocity_at(
     Some(0.5 * (lo + hi) / afl)
 }
 
+/// The two sides of the force balance at fiber length `x` (a dual number:
+/// derivatives with respect to LM), for musculotendon length, activation
+/// and force-velocity factor `(lmt, a, fv)`: the fiber's force along the
+/// tendon (a·fal·fv + fpe)·F0·cos(alpha), the tendon force fse·F0, and the
+/// fiber's length along the tendon LM·cos(alpha) (`initMuscleState`'s
+/// expressions).
+fn balance(
+    pen: &Pennation,
+    m: &MuscleParams,
+    p: &ThelenParams,
+    (lmt, a, fv): (f64, f64, f64),
+    x: num_dual::Dual64,
+) -> (num_dual::Dual64, num_dual::Dual64, num_dual::Dual64) {
+    use num_dual::DualNum;
+    let f0 = m.max_isometric_force;
+    let cos_phi = pen.angle(x).cos();
+    let along = x * cos_phi;
+    let tl = -along + lmt;
+    let ln = x / m.optimal_fiber_length;
+    let fal = active_force_length(ln, p);
+    let fpe = passive_force_length(ln, p);
+    let fse = tendon_force_strain(tl / m.tendon_slack_length - 1.0, p);
+    ((fal * (a * fv) + fpe) * cos_phi * f0, fse * f0, along)
+}
+
 /// The two springs in series of a start in motion (MODEL.md 10) at fiber
 /// length `lm` with force-velocity factor `fv` held: (KT, KM, cos(alpha)),
 /// KT = dFT/dlT the tendon's stiffness, KM = d(FM·cos(alpha))/d(LM·cos(alpha))
-/// the fiber's along the tendon (as `initMuscleState` computes them).
+/// the fiber's along the tendon, from one dual-number pass of [`balance`]
+/// (lT = lMT - LM·cos(alpha), so dFT/dLM = -KT·d(LM·cos(alpha))/dLM).
 pub fn series_stiffness(
     m: &MuscleParams,
     p: &ThelenParams,
@@ -696,18 +714,7 @@ pub fn series_stiffness(
     fv: f64,
     lm: f64,
 ) -> (f64, f64, f64) {
-    use num_dual::{Dual64, DualNum};
     let pen = Pennation::of(m, p);
-    let f0 = m.max_isometric_force;
-    let l0 = m.optimal_fiber_length;
-    let lts = m.tendon_slack_length;
-    let x = Dual64::new(lm, 1.0);
-    let cos_phi = pen.angle(x).cos();
-    let along = x * cos_phi;
-    let ln = x / l0;
-    let fm_at =
-        (active_force_length(ln, p) * (a * fv) + passive_force_length(ln, p)) * cos_phi * f0;
-    let lt = Dual64::new(lmt - along.re, 1.0);
-    let kt = (tendon_force_strain(lt / lts - 1.0, p) * f0).eps;
-    (kt, fm_at.eps / along.eps, cos_phi.re)
+    let (fm_at, ft, along) = balance(&pen, m, p, (lmt, a, fv), num_dual::Dual64::new(lm, 1.0));
+    (-ft.eps / along.eps, fm_at.eps / along.eps, along.re / lm)
 }
