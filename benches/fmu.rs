@@ -13,7 +13,6 @@
 //! scenario on `ankle::simulation::Simulation`, which is what the FMU runs
 //! inside: the numbers are bit-identical to the FMU's.
 
-use ankle::fmi2::me::*;
 use ankle::fmi2::*;
 use ankle::params::ModelParams;
 use ankle::simulation::Simulation;

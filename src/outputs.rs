@@ -134,10 +134,26 @@ impl<S: Copy> JointOutputs<S> {
 }
 
 /// All outputs at one instant.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outputs {
     pub joint: JointOutputs,
     pub muscles: Vec<MuscleOutputs>,
+}
+
+// By hand for `clone_from`: the derived one allocates a new vector, and the
+// simulation saves its outputs with it before every step.
+impl Clone for Outputs {
+    fn clone(&self) -> Self {
+        Outputs {
+            joint: self.joint,
+            muscles: self.muscles.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.joint = source.joint;
+        self.muscles.clone_from(&source.muscles);
+    }
 }
 
 impl Outputs {

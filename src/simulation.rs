@@ -327,6 +327,9 @@ impl Simulation {
         }
         let dim = y.len();
         self.solver = Rosenbrock::new(dim, self.solver_settings());
+        // The event indicators' workspace, so that no step allocates.
+        self.solver
+            .reserve_events(crate::solver::StiffSystem::event_count(&self.system));
         self.y = y;
         self.y_saved = self.y.clone();
         self.t = start_time;

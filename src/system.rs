@@ -151,10 +151,26 @@ impl Inputs {
 
 /// What the right-hand side noticed since the last time it was asked: the
 /// guards that acted per muscle and whether the angle left the fitted range.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Observed {
     pub guards: Vec<Guards>,
     pub left_angle_range: bool,
+}
+
+// By hand for `clone_from`, which the simulation uses before every step:
+// the derived one allocates a new vector.
+impl Clone for Observed {
+    fn clone(&self) -> Self {
+        Observed {
+            guards: self.guards.clone(),
+            left_angle_range: self.left_angle_range,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.guards.clone_from(&source.guards);
+        self.left_angle_range = source.left_angle_range;
+    }
 }
 
 /// The ankle as a stiff system: parameters, inputs, and Jacobian storage.

@@ -661,13 +661,7 @@ impl Rosenbrock {
         let mut jac_valid = true;
         let events = self.settings.fixed_step.is_none() && sys.event_count() > 0;
         if events {
-            let m = sys.event_count();
-            if self.z0.len() != m {
-                self.z0 = vec![0.0; m];
-                self.z_lo = vec![0.0; m];
-                self.z_hi = vec![0.0; m];
-                self.z_try = vec![0.0; m];
-            }
+            self.reserve_events(sys.event_count());
             sys.event_indicators(t, y, &mut self.z0);
         }
 
@@ -794,6 +788,18 @@ impl Rosenbrock {
         }
     }
 
+    /// Sizes the event indicators' workspace for `m` indicators (allocates
+    /// only when the size changes; `integrate` does it on its first call
+    /// otherwise).
+    pub fn reserve_events(&mut self, m: usize) {
+        if self.z0.len() != m {
+            self.z0 = vec![0.0; m];
+            self.z_lo = vec![0.0; m];
+            self.z_hi = vec![0.0; m];
+            self.z_try = vec![0.0; m];
+        }
+    }
+
     /// Number of steps that were shortened to end at an event.
     pub fn events_located(&self) -> u64 {
         self.events_located
@@ -823,8 +829,8 @@ impl Rosenbrock {
     /// The crossing is bracketed between a step that crosses nothing and one
     /// that crosses, and the bracket is narrowed by the secant through the
     /// indicators that crossed (the earliest crossing of their linear
-    /// interpolants), halving instead when the secant makes little
-    /// progress. Each trial is a full step of the method from (t, y), reusing
+    /// interpolants) with the Illinois modification (regula falsi that
+    /// converges from both sides). Each trial is a full step of the method from (t, y), reusing
     /// f and J there, so the located end is as accurate as any step.
     fn locate_event(
         &mut self,
@@ -840,7 +846,10 @@ impl Rosenbrock {
         let (mut lo, mut hi) = (0.0, h);
         self.z_lo.copy_from_slice(&self.z0);
         let tol = EVENT_TIME_TOLERANCE * (1.0 + t.abs());
-        let mut halve = false;
+        // Which end the last trial replaced (Illinois: when the same end is
+        // replaced twice running, the other end's values are halved, so
+        // that the secant closes in from both sides).
+        let mut last_side: Option<bool> = None;
         // Whether y_new holds the step to `hi`.
         let mut at_hi = true;
         for _ in 0..MAX_EVENT_ITERATIONS {
@@ -848,28 +857,31 @@ impl Rosenbrock {
                 break;
             }
             let secant = earliest_crossing(&self.z_lo, &self.z_hi, lo, hi);
-            let mid = if halve || !(secant > lo && secant < hi) {
-                0.5 * (lo + hi)
+            let mid = if secant > lo && secant < hi {
+                secant.clamp(lo + 0.25 * tol, hi - 0.25 * tol)
             } else {
-                // Aim just past the estimate, so that the bracket closes
-                // from both sides.
-                (secant + 0.5 * tol).min(hi)
+                0.5 * (lo + hi)
             };
             if !matches!(self.attempt(sys, t, mid, y), Attempt::Done(_)) {
                 break;
             }
             sys.event_indicators(t + mid, &self.y_new, &mut self.z_try);
-            let width = hi - lo;
-            if Self::crossed(&self.z0, &self.z_try) {
+            let crossed = Self::crossed(&self.z0, &self.z_try);
+            if crossed {
                 hi = mid;
                 std::mem::swap(&mut self.z_hi, &mut self.z_try);
-                at_hi = true;
+                if last_side == Some(true) {
+                    self.z_lo.iter_mut().for_each(|z| *z *= 0.5);
+                }
             } else {
                 lo = mid;
                 std::mem::swap(&mut self.z_lo, &mut self.z_try);
-                at_hi = false;
+                if last_side == Some(false) {
+                    self.z_hi.iter_mut().for_each(|z| *z *= 0.5);
+                }
             }
-            halve = hi - lo > 0.5 * width;
+            at_hi = crossed;
+            last_side = Some(crossed);
         }
         if !at_hi {
             let _ = self.attempt(sys, t, hi, y);
@@ -1087,8 +1099,7 @@ const SAFETY: f64 = 0.9;
 const EVENT_TIME_TOLERANCE: f64 = 1e-12;
 /// How many located events [`Rosenbrock::located_event`] remembers.
 pub const RECENT_EVENTS: usize = 16;
-/// Trial steps per located event at most (secant and halving: typically
-/// a handful).
+/// Trial steps per located event at most (Illinois: typically ten or so).
 const MAX_EVENT_ITERATIONS: usize = 60;
 
 /// The earliest zero in (lo, hi) of the linear interpolants of the
