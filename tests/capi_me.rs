@@ -129,6 +129,9 @@ fn state_order_is_the_systems_layout() {
     }
 }
 
+/// A call on an instance, answering a status.
+type Call<'a> = dyn Fn(&Fmu) -> fmi2Status + 'a;
+
 #[test]
 fn model_exchange_state_machine_and_refusals() {
     let f = me_instance("me-states");
@@ -173,7 +176,7 @@ fn model_exchange_state_machine_and_refusals() {
     // can still be read.
     let mut nan = x.clone();
     nan[3] = f64::NAN;
-    let refusals: [(&str, &dyn Fn(&Fmu) -> fmi2Status); 5] = [
+    let refusals: [(&str, &Call); 5] = [
         ("nx = 3", &|f| unsafe {
             lib().fmi2SetContinuousStates(f.c, x.as_ptr(), 3)
         }),

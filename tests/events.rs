@@ -6,7 +6,6 @@
 
 use ankle::params::ModelParams;
 use ankle::simulation::Simulation;
-use ankle::solver::StiffSystem;
 
 /// Case 1 (MODEL.md 11): the soleus alone, u = 0.01 before 0.05 s, then 1.
 fn case1() -> Simulation {
