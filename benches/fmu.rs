@@ -89,6 +89,17 @@ fn excitation(case: Case, t: f64, k: u64) -> [f64; 4] {
     }
 }
 
+/// Callbacks with no logger and no memory functions (the FMU needs neither).
+fn no_callbacks() -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    }
+}
+
 fn vr(name: &str) -> u32 {
     by_name(name).unwrap().vr
 }
@@ -109,13 +120,7 @@ fn run_fmu_counting(
     record: bool,
     count: bool,
 ) -> (f64, u64, u64, Vec<f64>) {
-    let cb = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = no_callbacks();
     let guid = std::ffi::CString::new(GUID).unwrap();
     let exc: Vec<u32> = MUSCLES
         .iter()
@@ -367,13 +372,7 @@ fn model_exchange(quick: bool) {
             }),
         ),
     ];
-    let cb = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = no_callbacks();
     let guid = std::ffi::CString::new(GUID).unwrap();
     let nz = ankle::variables::NUMBER_OF_EVENT_INDICATORS;
     let mut z = vec![0.0; nz];

@@ -200,14 +200,20 @@ fn model_exchange_state_machine_and_refusals() {
     }
 }
 
-#[test]
-fn derivatives_are_the_crates_right_hand_side() {
-    let f = me_instance("me-rhs");
+/// The crate's simulation of case 2, initialized as [`me_instance`] is.
+fn case2_simulation() -> Simulation {
     let mut sim = Simulation::new(ankle::params::ModelParams::default());
     for (i, u) in [0.02, 0.02, 0.02, 1.0].iter().enumerate() {
         sim.set_excitation(i, *u);
     }
     sim.initialize(0.0).unwrap();
+    sim
+}
+
+#[test]
+fn derivatives_are_the_crates_right_hand_side() {
+    let f = me_instance("me-rhs");
+    let sim = case2_simulation();
     assert_eq!(states(&f), sim.state());
     let mut rng = Lcg(7);
     for _ in 0..20 {
@@ -349,11 +355,7 @@ fn directional_derivatives_match_central_differences_in_model_exchange() {
 #[test]
 fn the_jacobian_from_directional_derivatives_is_the_integrators() {
     let f = me_instance("me-jac");
-    let mut sim = Simulation::new(ankle::params::ModelParams::default());
-    for (i, u) in [0.02, 0.02, 0.02, 1.0].iter().enumerate() {
-        sim.set_excitation(i, *u);
-    }
-    sim.initialize(0.0).unwrap();
+    let sim = case2_simulation();
     let x0 = states(&f);
     let ders = derivative_vrs();
     let mut rng = Lcg(99);
