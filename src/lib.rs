@@ -1,11 +1,17 @@
-//! ankle-fmu: a muscle-driven human ankle as an FMI 2.0 Co-Simulation FMU.
+//! ankle-fmu: a muscle-driven human ankle as an FMI 2.0 FMU (Co-Simulation
+//! and Model Exchange).
 //!
 //! The physics is specified in the project's `MODEL.md` (section numbers are
 //! cited throughout). The model is plain Rust: curves ([`activation`],
-//! [`fiber`], [`tendon`], [`pennation`], [`geometry`]), one muscle
-//! ([`muscle`]), the joint network ([`joint`]), the whole ODE ([`system`]),
-//! and a [`simulation`] that steps it between communication points. The FMI
-//! 2.0 C API in [`fmi2`] is a thin layer over [`simulation`].
+//! [`fiber`], [`tendon`], [`pennation`], [`geometry`]), the interface every
+//! muscle formulation implements ([`mtu`]: evaluation, activation dynamics,
+//! switching functions) with the thesis's muscle ([`muscle`]) and OpenSim's
+//! Thelen2003Muscle ([`thelen2003`]) behind it and chosen per instance in
+//! [`models`], the joint network ([`joint`]), the whole ODE with its exact
+//! Jacobian and event indicators ([`system`]), and a [`simulation`] that
+//! steps it between communication points or, for Model Exchange, exposes
+//! its equations and exact directional derivatives. The FMI 2.0 C API in
+//! [`fmi2`] is a thin layer over [`simulation`] (through [`fmu`]).
 
 pub mod access;
 pub mod activation;

@@ -6,11 +6,15 @@ to the Co-Simulation run's as the importer's tolerance (CVode) or step
 leaving the fitted range, the fiber reaching its minimum length)."""
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import run_case
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
 
 RUNS = [
     (1, 1, {}),
@@ -115,3 +119,21 @@ def test_model_exchange_stops_at_the_state_events(fmu_dir, model_description):
     assert len(later) == len(co_simulation), later
     for te, tc in zip(later, co_simulation):
         assert abs(te - tc) < 1e-6, (later, co_simulation)
+
+
+def test_radau_with_directional_derivatives_beats_the_co_simulation_coupling(fmu_path, tmp_path, capsys):
+    """examples/radau_plant.py: the ankle's ME interface and a plant as one
+    system under scipy's Radau (Jacobian from fmi2GetDirectionalDerivative)
+    converge with Radau's tolerance; the Co-Simulation coupling of the same
+    plant is off by its communication step."""
+    import radau_plant
+
+    t = np.linspace(0.0, radau_plant.STOP, 201)
+    reference, _ = radau_plant.radau(fmu_path, 1e-10, t)
+    me, stats = radau_plant.radau(fmu_path, 1e-6, t)
+    cs = radau_plant.co_simulation(fmu_path, 1e-3, t)
+    e_me, e_cs = np.max(np.abs(me - reference)), np.max(np.abs(cs - reference))
+    print(f"Radau 1e-6: {e_me:.2e} rad ({stats}), Co-Simulation 1 ms: {e_cs:.2e} rad")
+    assert stats["jacobians"] > 0
+    assert e_me < 1e-7
+    assert e_cs > 100 * e_me
