@@ -151,8 +151,9 @@ impl Clone for Outputs {
     }
 
     fn clone_from(&mut self, source: &Self) {
-        self.joint = source.joint;
-        self.muscles.clone_from(&source.muscles);
+        let Outputs { joint, muscles } = source;
+        self.joint = *joint;
+        self.muscles.clone_from(muscles);
     }
 }
 

@@ -43,7 +43,7 @@ pub fn fiber_length_index(i: usize) -> usize {
 /// importer set them with fmi2SetRealInputDerivatives (canInterpolateInputs);
 /// setting an input's value resets its derivative to zero (MODEL.md 10: an
 /// input set at t holds from t on).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Inputs {
     /// Excitation u of each muscle at `t_ref`, in [0, 1].
     pub excitation: Vec<f64>,
@@ -65,6 +65,41 @@ pub struct Inputs {
     pub angular_velocity_rate: f64,
     /// The time the values above hold at.
     pub t_ref: f64,
+}
+
+// By hand for `clone_from`, which reuses the vectors (the FMU saves the
+// inputs with it around every fmi2SetXXX that feeds through to the
+// outputs; the derived one would allocate twice per call).
+impl Clone for Inputs {
+    fn clone(&self) -> Self {
+        let mut c = Inputs::new(0);
+        c.clone_from(self);
+        c
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        // Destructured, so that a field added later cannot be forgotten.
+        let Inputs {
+            excitation,
+            external_moment,
+            angle,
+            angular_velocity,
+            excitation_rate,
+            external_moment_rate,
+            angle_rate,
+            angular_velocity_rate,
+            t_ref,
+        } = source;
+        self.excitation.clone_from(excitation);
+        self.excitation_rate.clone_from(excitation_rate);
+        self.external_moment = *external_moment;
+        self.angle = *angle;
+        self.angular_velocity = *angular_velocity;
+        self.external_moment_rate = *external_moment_rate;
+        self.angle_rate = *angle_rate;
+        self.angular_velocity_rate = *angular_velocity_rate;
+        self.t_ref = *t_ref;
+    }
 }
 
 impl Inputs {
@@ -168,8 +203,12 @@ impl Clone for Observed {
     }
 
     fn clone_from(&mut self, source: &Self) {
-        self.guards.clone_from(&source.guards);
-        self.left_angle_range = source.left_angle_range;
+        let Observed {
+            guards,
+            left_angle_range,
+        } = source;
+        self.guards.clone_from(guards);
+        self.left_angle_range = *left_angle_range;
     }
 }
 
