@@ -314,6 +314,40 @@ fn main() {
     model_exchange(quick);
 }
 
+/// A Model Exchange instance of case 2 in `joint_mode`, in continuous-time mode.
+unsafe fn me_instance(
+    cb: &fmi2CallbackFunctions,
+    guid: &std::ffi::CString,
+    joint_mode: i32,
+) -> fmi2Component {
+    unsafe {
+        let c = fmi2Instantiate(
+            c"bench-me".as_ptr(),
+            fmi2Type_fmi2ModelExchange,
+            guid.as_ptr(),
+            std::ptr::null(),
+            cb,
+            0,
+            0,
+        );
+        fmi2SetupExperiment(c, 1, 1e-6, 0.0, 0, 0.0);
+        let jm = vr("jointMode");
+        fmi2SetInteger(c, &jm, 1, &joint_mode);
+        fmi2EnterInitializationMode(c);
+        let exc: Vec<u32> = MUSCLES
+            .iter()
+            .map(|m| vr(&format!("{m}.excitation")))
+            .collect();
+        let u = excitation(Case::Two, 0.0, 0);
+        fmi2SetReal(c, exc.as_ptr(), 4, u.as_ptr());
+        fmi2ExitInitializationMode(c);
+        let mut info = std::mem::zeroed::<fmi2EventInfo>();
+        fmi2NewDiscreteStates(c, &mut info);
+        fmi2EnterContinuousTimeMode(c);
+        c
+    }
+}
+
 /// Best time per call of `f` in ns over `rounds` rounds of `n` calls, and
 /// the heap allocations per call counted in one further round.
 fn per_call(n: usize, rounds: usize, mut f: impl FnMut(usize)) -> (f64, f64) {
@@ -378,27 +412,7 @@ fn model_exchange(quick: bool) {
     let mut z = vec![0.0; nz];
     let mut column = vec![0.0; x0.len()];
     let fmu_rows = unsafe {
-        let c = fmi2Instantiate(
-            c"bench-me".as_ptr(),
-            fmi2Type_fmi2ModelExchange,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &cb,
-            0,
-            0,
-        );
-        fmi2SetupExperiment(c, 1, 1e-6, 0.0, 0, 0.0);
-        fmi2EnterInitializationMode(c);
-        let exc: Vec<u32> = MUSCLES
-            .iter()
-            .map(|m| vr(&format!("{m}.excitation")))
-            .collect();
-        let u = excitation(Case::Two, 0.0, 0);
-        fmi2SetReal(c, exc.as_ptr(), 4, u.as_ptr());
-        fmi2ExitInitializationMode(c);
-        let mut info = std::mem::zeroed::<fmi2EventInfo>();
-        fmi2NewDiscreteStates(c, &mut info);
-        fmi2EnterContinuousTimeMode(c);
+        let c = me_instance(&cb, &guid, 1);
         let nx = x0.len();
         let rows = [
             (
@@ -437,6 +451,22 @@ fn model_exchange(quick: bool) {
             ),
         ];
         fmi2FreeInstance(c);
+        // prescribedKinematics: the plant sets the angle inputs every call.
+        let p = me_instance(&cb, &guid, 2);
+        let angle_in = [vr("ankle.angleIn"), vr("ankle.angularVelocityIn")];
+        let prescribed = (
+            "FMU, prescribedKinematics: fmi2SetReal (angle inputs) + fmi2SetContinuousStates + fmi2GetDerivatives",
+            per_call(n, rounds, |k| {
+                point(k, &mut x);
+                let theta = [1e-9 * (k % 7) as f64, 0.1];
+                fmi2SetReal(p, angle_in.as_ptr(), 2, theta.as_ptr());
+                fmi2SetContinuousStates(p, x.as_ptr(), nx);
+                fmi2GetDerivatives(p, dx.as_mut_ptr(), nx);
+            }),
+        );
+        fmi2FreeInstance(p);
+        let mut rows = rows.to_vec();
+        rows.push(prescribed);
         rows
     };
     println!("| Model Exchange (case 2 start) | time per call | heap allocations per call |");

@@ -10,8 +10,9 @@
 //!   `LM_i` slot is held at its initial value (derivative 0) and unused.
 //! - A disabled muscle: its `a_i` and `LM_i` are held (derivatives 0).
 //! - prescribedKinematics: the muscles follow the inputs `ankle.angleIn` and
-//!   `ankle.angularVelocityIn`; the `theta` and `omega` slots are held
-//!   (derivatives 0) and unused, and `ankle.angle` and
+//!   `ankle.angularVelocityIn`; the `theta` and `omega` slots have
+//!   derivative 0 and are unused (setting the angle inputs copies them
+//!   there, as in Co-Simulation), and `ankle.angle` and
 //!   `ankle.angularVelocity` report the inputs.
 //!
 //! Directional derivatives come from one forward-mode dual-number pass
