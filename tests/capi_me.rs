@@ -455,3 +455,58 @@ fn directional_derivative_refusals() {
         assert_eq!(st, ERROR);
     }
 }
+
+fn output_derivative(f: &Fmu, name: &str) -> f64 {
+    let (r, order, mut v) = (vr(name), 1, 0.0);
+    let st = unsafe { lib().fmi2GetRealOutputDerivatives(f.c, &r, 1, &order, &mut v) };
+    assert_eq!(st, OK, "{}", f.last_message());
+    v
+}
+
+#[test]
+fn output_derivatives_in_co_simulation_are_the_outputs_rates() {
+    let f = case2_instance("cs-output-derivatives", [0.02, 0.02, 0.02, 1.0]);
+    assert_eq!(f.do_step(0.0, 0.01), OK);
+    let t = 0.01;
+    // Exactly the state equations where an output is a state.
+    assert_eq!(
+        output_derivative(&f, "ankle.angle"),
+        f.get_real("ankle.angularVelocity")
+    );
+    assert_eq!(
+        output_derivative(&f, "soleus.activation"),
+        f.get_real("der(soleus.state.activation)")
+    );
+    // The others against a difference quotient over a short step from a
+    // saved state.
+    let names = [
+        "ankle.moment",
+        "tibant.tendonForce",
+        "soleus.fiberLength",
+        "gasmed.pennationAngle",
+    ];
+    let rates: Vec<f64> = names.iter().map(|n| output_derivative(&f, n)).collect();
+    let saved = f.get_state();
+    let h = 1e-6;
+    let now: Vec<f64> = names.iter().map(|n| f.get_real(n)).collect();
+    assert_eq!(f.do_step(t, h), OK);
+    let later: Vec<f64> = names.iter().map(|n| f.get_real(n)).collect();
+    assert_eq!(f.set_state(saved), OK);
+    f.free_state(saved);
+    for (k, name) in names.iter().enumerate() {
+        let fd = (later[k] - now[k]) / h;
+        // First-order quotient: its error is about h/2 times the second
+        // derivative; 1e-3 relative is far above that here.
+        assert!(
+            (fd - rates[k]).abs() <= 1e-3 * rates[k].abs().max(1e-6),
+            "{name}: derivative {} vs difference quotient {fd}",
+            rates[k]
+        );
+    }
+    // Order 2 is refused.
+    let (r, order, mut v) = (vr("ankle.moment"), 2, 0.0);
+    assert_eq!(
+        unsafe { lib().fmi2GetRealOutputDerivatives(f.c, &r, 1, &order, &mut v) },
+        ERROR
+    );
+}
