@@ -391,9 +391,19 @@ impl AnkleSystem {
             }
             let s = self.muscle_state(i, y);
             zi[..MTU_SWITCHES].copy_from_slice(&s.switches);
-            let (u, _) = self.inputs.excitation_at(i, t);
-            let a = y[activation_index(i)];
-            zi[MTU_SWITCHES..].copy_from_slice(&self.muscles[i].activation_switches(u, a));
+        }
+        self.activation_indicators(t, y, z);
+    }
+
+    /// The activation dynamics' indicators (the only ones that depend on an
+    /// input, the excitation) into their slots of `z`.
+    fn activation_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
+        for (i, zi) in z[2..].chunks_exact_mut(EVENTS_PER_MUSCLE).enumerate() {
+            if self.params.muscles[i].enabled {
+                let (u, _) = self.inputs.excitation_at(i, t);
+                let a = y[activation_index(i)];
+                zi[MTU_SWITCHES..].copy_from_slice(&self.muscles[i].activation_switches(u, a));
+            }
         }
     }
 
@@ -577,6 +587,10 @@ impl StiffSystem for AnkleSystem {
 
     fn event_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
         self.indicators(t, y, z)
+    }
+
+    fn refresh_event_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
+        self.activation_indicators(t, y, z)
     }
 
     fn accepted(&mut self, _t: f64, y: &[f64]) {

@@ -505,6 +505,11 @@ pub struct Rosenbrock {
     z_hi: Vec<f64>,
     #[serde(skip)]
     z_try: Vec<f64>,
+    /// The time `z0` belongs to when the last call ended there, with `y_new`
+    /// holding its state: the next call starting from that point refreshes
+    /// only what depends on the inputs ([`StiffSystem::refresh_event_indicators`]).
+    #[serde(skip)]
+    z0_at: Option<f64>,
     /// Step-size brackets narrowed to an event, cumulative.
     #[serde(skip)]
     events_located: u64,
@@ -544,6 +549,7 @@ impl Rosenbrock {
             z_lo: Vec::new(),
             z_hi: Vec::new(),
             z_try: Vec::new(),
+            z0_at: None,
             events_located: 0,
             recent_events: [(0.0, 0); RECENT_EVENTS],
         }
@@ -662,8 +668,14 @@ impl Rosenbrock {
         let events = self.settings.fixed_step.is_none() && sys.event_count() > 0;
         if events {
             self.reserve_events(sys.event_count());
-            sys.event_indicators(t, y, &mut self.z0);
+            if self.z0_at == Some(t) && y == &self.y_new[..] {
+                // Where the last call ended: only the inputs may have changed.
+                sys.refresh_event_indicators(t, y, &mut self.z0);
+            } else {
+                sys.event_indicators(t, y, &mut self.z0);
+            }
         }
+        self.z0_at = None;
 
         let fixed = self.settings.fixed_step;
         let mut h = match (fixed, self.h_next) {
@@ -765,6 +777,9 @@ impl Rosenbrock {
                 };
                 rejected_last = false;
                 if last {
+                    if events {
+                        self.z0_at = Some(t);
+                    }
                     // Keep the un-shortened proposal unless the controller
                     // asks for more.
                     self.h_next = Some(if h_step < h { h.max(h_cand) } else { h_cand });
