@@ -7,7 +7,7 @@
 
 use crate::mtu::{MuscleParams, MuscleState};
 use crate::scalar::{c, Scalar};
-use crate::system::AnkleSystem;
+use crate::system::{activation_index, AnkleSystem, OMEGA, THETA};
 use crate::variables::{GlobalVar, MuscleVar};
 
 /// Everything reported about one muscle. Units as in modelDescription.xml.
@@ -194,6 +194,26 @@ impl Outputs {
 
     /// Recomputes every output from the state `y`, without allocating.
     pub fn update(&mut self, sys: &AnkleSystem, y: &[f64]) {
-        self.joint = sys.outputs_into(y, &mut self.muscles);
+        self.joint = evaluate(sys, y, &mut self.muscles);
+    }
+}
+
+/// Every muscle's outputs at state `y` into `muscles`, and the joint's, in
+/// any scalar (MODEL.md 7 and 8).
+pub fn evaluate<S: Scalar>(
+    sys: &AnkleSystem,
+    y: &[S],
+    muscles: &mut [MuscleOutputs<S>],
+) -> JointOutputs<S> {
+    let mut total = c::<S>(0.0);
+    for (i, (m, out)) in sys.params.muscles.iter().zip(muscles).enumerate() {
+        let s = sys.muscle_state(i, y);
+        *out = MuscleOutputs::of(m, y[activation_index(i)], &s);
+        total += out.moment;
+    }
+    JointOutputs {
+        angle: y[THETA],
+        angular_velocity: y[OMEGA],
+        moment: total,
     }
 }

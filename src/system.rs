@@ -284,7 +284,7 @@ impl AnkleSystem {
 
     /// Muscle `i`'s state at `y` (also for a disabled muscle, whose forces
     /// the caller ignores).
-    pub fn muscle_state(&self, i: usize, y: &[f64]) -> MuscleState<f64> {
+    pub fn muscle_state<S: Scalar>(&self, i: usize, y: &[S]) -> MuscleState<S> {
         self.muscle(
             i,
             y[activation_index(i)],
@@ -344,27 +344,6 @@ impl AnkleSystem {
     ) {
         let moment = muscle_rates(&self.muscles, &self.params, y, u, dydt, visit);
         (dydt[THETA], dydt[OMEGA]) = self.joint_rates_at(y, moment, m_ext);
-    }
-
-    /// Every muscle's outputs at state `y` into `muscles`, and the joint's,
-    /// in any scalar (MODEL.md 7 and 8).
-    pub fn outputs_into<S: Scalar>(
-        &self,
-        y: &[S],
-        muscles: &mut [crate::outputs::MuscleOutputs<S>],
-    ) -> crate::outputs::JointOutputs<S> {
-        let mut total = c::<S>(0.0);
-        for (i, (m, out)) in self.params.muscles.iter().zip(muscles).enumerate() {
-            let ia = activation_index(i);
-            let s = self.muscle(i, y[ia], y[fiber_length_index(i)], y[THETA], y[OMEGA]);
-            *out = crate::outputs::MuscleOutputs::of(m, y[ia], &s);
-            total += out.moment;
-        }
-        crate::outputs::JointOutputs {
-            angle: y[THETA],
-            angular_velocity: y[OMEGA],
-            moment: total,
-        }
     }
 
     /// Number of event indicators: the two ends of the fitted angle range,

@@ -223,7 +223,7 @@ impl Simulation {
         }
         // The outputs' pass only when an output is asked for.
         let joint = if unknowns.clone().any(|u| matches!(u, Unknown::Output(_))) {
-            self.system.outputs_into(&scratch.yd, &mut scratch.outs)
+            crate::outputs::evaluate(&self.system, &scratch.yd, &mut scratch.outs)
         } else {
             crate::outputs::JointOutputs {
                 angle: scratch.yd[THETA],
