@@ -368,7 +368,7 @@ impl Simulation {
             .integrate(&mut self.system, self.t, t_end, &mut self.y)
             .map_err(StepError::Solver)?;
         self.outputs.update(&self.system, &self.y);
-        if !self.outputs.all_finite() {
+        if !(self.outputs.all_finite() && self.system.inputs.finite_at(t_end)) {
             return Err(StepError::NonFinite);
         }
         Ok(())

@@ -131,6 +131,20 @@ impl Inputs {
             .all(|x| x.is_finite())
     }
 
+    /// Whether every input's line is still finite at `t` (a derivative of
+    /// 1e14 over a step of 1e300 s is not): a step must not end where an
+    /// input, used or not, cannot be represented.
+    pub fn finite_at(&self, t: f64) -> bool {
+        let dt = t - self.t_ref;
+        [
+            self.external_moment_at(t),
+            self.angle + self.angle_rate * dt,
+            self.angular_velocity + self.angular_velocity_rate * dt,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
+    }
+
     /// Moves the reference time to `t` (the next communication point),
     /// keeping every polynomial: values become those at `t`, derivatives
     /// stay. In prescribed kinematics `prescribed` is the (theta, omega) the

@@ -603,3 +603,21 @@ fn prescribed_kinematics_starts_in_motion_like_forward_dynamics() {
         }
     }
 }
+
+#[test]
+fn a_step_ending_where_an_input_overflows_is_discarded() {
+    // Found by the randomized test: an input derivative of 1e14 over a step
+    // of 1e300 s makes the (unused) external moment infinite at the step's
+    // end; the step is discarded rather than leaving a state that its own
+    // deserialization would refuse.
+    let f = prescribed_instance("input-overflow", 1);
+    assert_eq!(set_derivative(&f, "ankle.externalMoment", 1e14), OK);
+    let before = output_bits(&f);
+    assert_eq!(f.do_step(0.0, 1e300), DISCARD);
+    assert_eq!(output_bits(&f), before);
+    let s = f.get_state();
+    let (st, s2) = f.deserialize(&f.serialize(s));
+    assert_eq!(st, OK, "{}", f.last_message());
+    f.free_state(s2);
+    f.free_state(s);
+}

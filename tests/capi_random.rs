@@ -254,7 +254,12 @@ proptest! {
                             if let Some(k) = corrupt { if n > 0 { buf[k % n] ^= 0x21; } }
                             let mut s2: fmi2FMUstate = std::ptr::null_mut();
                             let st2 = l.fmi2DeSerializeFMUstate(f.c, buf.as_ptr(), n, &mut s2);
-                            if corrupt.is_some() { prop_assert_eq!(st2, ERROR); }
+                            if corrupt.is_some() {
+                                prop_assert_eq!(st2, ERROR);
+                            } else {
+                                // A state the FMU wrote itself passes every check.
+                                prop_assert_eq!(st2, OK, "own state refused: {}", f.last_message());
+                            }
                             if !s2.is_null() { l.fmi2FreeFMUstate(f.c, &mut s2); }
                             st2
                         } else { st }
