@@ -30,10 +30,26 @@ pub struct JointOutputs {
 }
 
 /// All outputs at one instant.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outputs {
     pub joint: JointOutputs,
     pub muscles: Vec<MuscleOutputs>,
+}
+
+// By hand for `clone_from`: a failed step puts the outputs back with it, and
+// the derived one would allocate a new vector every step.
+impl Clone for Outputs {
+    fn clone(&self) -> Self {
+        Outputs {
+            joint: self.joint,
+            muscles: self.muscles.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.joint = source.joint;
+        self.muscles.clone_from(&source.muscles);
+    }
 }
 
 impl Outputs {

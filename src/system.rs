@@ -44,7 +44,7 @@ pub fn fiber_length_index(i: usize) -> usize {
 /// importer set them with fmi2SetRealInputDerivatives (canInterpolateInputs);
 /// setting an input's value resets its derivative to zero (MODEL.md 10: an
 /// input set at t holds from t on).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Inputs {
     /// Excitation u of each muscle at `t_ref`, in [0, 1].
     pub excitation: Vec<f64>,
@@ -66,6 +66,29 @@ pub struct Inputs {
     pub angular_velocity_rate: f64,
     /// The time the values above hold at.
     pub t_ref: f64,
+}
+
+// By hand for `clone_from`, which every fmi2SetXXX in prescribed
+// kinematics calls to keep the inputs it may have to put back: the derived
+// one would allocate two vectors each time.
+impl Clone for Inputs {
+    fn clone(&self) -> Self {
+        let mut c = Inputs::new(0);
+        c.clone_from(self);
+        c
+    }
+
+    fn clone_from(&mut self, s: &Self) {
+        self.excitation.clone_from(&s.excitation);
+        self.excitation_rate.clone_from(&s.excitation_rate);
+        self.external_moment = s.external_moment;
+        self.angle = s.angle;
+        self.angular_velocity = s.angular_velocity;
+        self.external_moment_rate = s.external_moment_rate;
+        self.angle_rate = s.angle_rate;
+        self.angular_velocity_rate = s.angular_velocity_rate;
+        self.t_ref = s.t_ref;
+    }
 }
 
 impl Inputs {
@@ -166,10 +189,26 @@ impl Inputs {
 
 /// What the right-hand side noticed since the last time it was asked: the
 /// guards that acted per muscle and whether the angle left the fitted range.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Observed {
     pub guards: Vec<Guards>,
     pub left_angle_range: bool,
+}
+
+// By hand for `clone_from`, which a step calls to save what it restores on
+// failure: the derived one would allocate every step.
+impl Clone for Observed {
+    fn clone(&self) -> Self {
+        Observed {
+            guards: self.guards.clone(),
+            left_angle_range: self.left_angle_range,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.guards.clone_from(&source.guards);
+        self.left_angle_range = source.left_angle_range;
+    }
 }
 
 /// The ankle as a stiff system: parameters, inputs, and Jacobian storage.
