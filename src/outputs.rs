@@ -140,8 +140,8 @@ pub struct Outputs {
     pub muscles: Vec<MuscleOutputs>,
 }
 
-// By hand for `clone_from`: the derived one allocates a new vector, and the
-// simulation saves its outputs with it before every step.
+// By hand for `clone_from`: a failed step puts the outputs back with it, and
+// the derived one would allocate a new vector every step.
 impl Clone for Outputs {
     fn clone(&self) -> Self {
         Outputs {

@@ -67,9 +67,9 @@ pub struct Inputs {
     pub t_ref: f64,
 }
 
-// By hand for `clone_from`, which reuses the vectors (the FMU saves the
-// inputs with it around every fmi2SetXXX that feeds through to the
-// outputs; the derived one would allocate twice per call).
+// By hand for `clone_from`, which every fmi2SetXXX in prescribed
+// kinematics calls to keep the inputs it may have to put back: the derived
+// one would allocate two vectors each time.
 impl Clone for Inputs {
     fn clone(&self) -> Self {
         let mut c = Inputs::new(0);
@@ -165,6 +165,20 @@ impl Inputs {
             .all(|x| x.is_finite())
     }
 
+    /// Whether every input's line is still finite at `t` (a derivative of
+    /// 1e14 over a step of 1e300 s is not): a step must not end where an
+    /// input, used or not, cannot be represented.
+    pub fn finite_at(&self, t: f64) -> bool {
+        let dt = t - self.t_ref;
+        [
+            self.external_moment_at(t),
+            self.angle + self.angle_rate * dt,
+            self.angular_velocity + self.angular_velocity_rate * dt,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
+    }
+
     /// Moves the reference time to `t` (the next communication point),
     /// keeping every polynomial: values become those at `t`, derivatives
     /// stay. In prescribed kinematics `prescribed` is the (theta, omega) the
@@ -192,8 +206,8 @@ pub struct Observed {
     pub left_angle_range: bool,
 }
 
-// By hand for `clone_from`, which the simulation uses before every step:
-// the derived one allocates a new vector.
+// By hand for `clone_from`, which a step calls to save what it restores on
+// failure: the derived one would allocate every step.
 impl Clone for Observed {
     fn clone(&self) -> Self {
         Observed {
