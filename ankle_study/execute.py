@@ -141,7 +141,9 @@ def open_store(prep: Prepared, out, fresh=False) -> ResultStore:
     study, plan = prep.study, prep.plan
     series = {r.name for r in study.records if r.kind == "series"}
     manifest = {
-        "study": study.name, "study_file": str(study.path), "digest": plan.digest(),
+        "study": study.name, "study_file": str(study.path),
+        # the plan and the design points: a directory is continued only by the same runs
+        "digest": hashlib.sha256(plan.digest().encode() + np.ascontiguousarray(prep.design).tobytes()).hexdigest(),
         "design": {k: v for k, v in study.design.items()}, "parameters": list(plan.param_names),
         "columns": list(plan.columns), "n_runs": int(len(prep.design)), "batch_size": study.batch_size,
     }
@@ -199,7 +201,7 @@ def local_cluster(n_workers: int | None = None):
     from distributed import LocalCluster
 
     n = n_workers or len(os.sched_getaffinity(0))
-    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                         silence_logs=logging.ERROR)
 
 
