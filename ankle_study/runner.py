@@ -4,11 +4,12 @@ Each worker thread keeps one instance of fmpy's low-level FMU2Slave per FMU
 (the FMU extracted once per worker process) and, between runs, calls
 fmi2Reset, which FMI 2.0 defines as returning the instance to the state
 right after fmi2Instantiate. Within a run the FMI functions are called
-directly (the ctypes functions fmpy loaded, slave.dll.fmi2...), with the
-value-reference arrays and the sample buffer allocated once per plan:
-fmpy's convenience wrappers build new ctypes arrays and check the status
-with an exception on every call, which costs more than a 1 ms step of the
-FMU itself.
+directly (the FMU's library as fmpy's FMU2Slave loaded it), with
+every argument as a ctypes object made once per plan (value-reference
+arrays, times, step sizes, the sample buffer's row pointers; see
+raw_functions): fmpy's convenience wrappers build new ctypes arrays and
+check the status with an exception on every call, which costs more than a
+1 ms step of the FMU itself.
 
 A run's outcome is one of:
 - "ok": the recorded quantities;
@@ -25,8 +26,7 @@ from __future__ import annotations
 import ctypes
 import os
 import threading
-import time
-from ctypes import POINTER, c_double, c_int, c_uint
+from ctypes import POINTER, c_double, c_int, c_size_t, c_uint, c_void_p
 
 import numpy as np
 
@@ -105,83 +105,84 @@ class Instance:
                                modelIdentifier=plan.model_identifier,
                                instanceName=f"study-{os.getpid()}-{threading.get_ident()}")
         self.slave.instantiate(callbacks=self._callbacks)
-        self.c = self.slave.component
-        self.dll = self.slave.dll
+        self.c = c_void_p(self.slave.component)
+        self.fmi = raw_functions(self.slave.dll)
         self._buffers_for = None
 
     def _prepare(self, plan: RunPlan):
-        """Buffers for this plan (kept while consecutive batches share it)."""
+        """Buffers for this plan (kept while consecutive batches share it):
+        every argument of every call as a ctypes object, made once."""
         key = plan.plan_id
         if self._buffers_for == key:
             return
-        n_pts, n_rec = len(plan.times), len(plan.record_vrs)
+        n_pts, n_rec, n_in = len(plan.times), len(plan.record_vrs), len(plan.input_vrs)
         self.samples = np.zeros((n_pts, n_rec))
         base, stride = self.samples.ctypes.data, self.samples.strides[0]
-        self.rows = [ctypes.cast(base + k * stride, POINTER(c_double)) for k in range(n_pts)]
-        self.rec_vr = (c_uint * n_rec)(*plan.record_vrs)
-        self.n_rec = n_rec
-        self.in_vr = (c_uint * len(plan.input_vrs))(*plan.input_vrs)
-        self.in_rows = [(c_double * len(plan.input_vrs))(*plan.input_values[k]) for k in range(n_pts)]
-        self.in_order = (c_int * len(plan.input_vrs))(*([1] * len(plan.input_vrs)))
-        self.in_slopes = (None if plan.input_slopes is None else
-                          [(c_double * len(plan.input_vrs))(*plan.input_slopes[k]) for k in range(n_pts)])
-        self.set_at = set(int(k) for k in plan.input_set_at)
-        self.steps = [(float(plan.times[k]), float(plan.times[k + 1] - plan.times[k]))
-                      for k in range(n_pts - 1)]
-        self.fixed = [(kind, (c_uint * len(v))(*v), _array(kind, x)) for kind, (v, x) in plan.fixed.items() if v]
+        rows = [ctypes.cast(base + k * stride, POINTER(c_double)) for k in range(n_pts)]
+        self.row0 = rows[0]
+        self.rec_vr, self.n_rec = (c_uint * n_rec)(*plan.record_vrs), c_size_t(n_rec)
+        self.in_vr, self.n_in = (c_uint * n_in)(*plan.input_vrs), c_size_t(n_in)
+        in_rows = [(c_double * n_in)(*plan.input_values[k]) for k in range(n_pts)]
+        self.in_row0 = in_rows[0]
+        self.in_order = (c_int * n_in)(*([1] * n_in))
+        slopes = (None if plan.input_slopes is None else
+                  [(c_double * n_in)(*plan.input_slopes[k]) for k in range(n_pts)])
+        # The steps in segments between input changes: (inputs to set or
+        # None, slopes to set or None, [(t, h, row after the step), ...]).
+        self.segments = []
+        set_at = set(int(k) for k in plan.input_set_at)
+        for k in range(n_pts - 1):
+            if k == 0 or k in set_at:
+                self.segments.append((in_rows[k] if k > 0 and n_in else None,
+                                      slopes[k] if slopes is not None else None, []))
+            t, h = float(plan.times[k]), float(plan.times[k + 1] - plan.times[k])
+            self.segments[-1][2].append((c_double(t), c_double(h), rows[k + 1]))
+        self.fixed = [(kind, (c_uint * len(v))(*v), c_size_t(len(v)), _array(kind, x))
+                      for kind, (v, x) in plan.fixed.items() if v]
         groups = {}
         for j, (kind, vr) in enumerate(zip(plan.param_types, plan.param_vrs)):
             groups.setdefault("Integer" if kind == "Enumeration" else kind, []).append((j, vr))
-        self.param_groups = [(kind, [j for j, _ in g], (c_uint * len(g))(*[vr for _, vr in g]))
-                             for kind, g in groups.items()]
+        self.param_groups = [(kind, [j for j, _ in g], (c_uint * len(g))(*[vr for _, vr in g]),
+                              c_size_t(len(g))) for kind, g in groups.items()]
+        self.setup_args = (c_int(1), c_double(plan.tolerance), c_double(0.0), c_int(1),
+                           c_double(plan.stop_time))
         self._buffers_for = key
 
-    def _set(self, kind, vr, values) -> int:
-        fn = {"Real": self.dll.fmi2SetReal, "Integer": self.dll.fmi2SetInteger,
-              "Boolean": self.dll.fmi2SetBoolean}[kind]
-        return fn(self.c, vr, len(vr), values)
-
-    def run(self, plan: RunPlan, point, timing: dict | None = None):
+    def run(self, plan: RunPlan, point):
         """One design point -> (status, message, quantities or None)."""
         self._prepare(plan)
-        dll, c = self.dll, self.c
-        t0 = time.perf_counter_ns() if timing is not None else 0
-        if not self.fresh and dll.fmi2Reset(c) > WARNING:
+        fmi, c = self.fmi, self.c
+        if not self.fresh and fmi.fmi2Reset(c) > WARNING:
             return self._fail("error", "fmi2Reset", ERROR)
         self.fresh = False
         self.messages.clear()
-        dll.fmi2SetupExperiment(c, 1, plan.tolerance, 0.0, 1, plan.stop_time)
-        for kind, vr, values in self.fixed:
-            if self._set(kind, vr, values) > WARNING:
+        fmi.fmi2SetupExperiment(c, *self.setup_args)
+        setter = {"Real": fmi.fmi2SetReal, "Integer": fmi.fmi2SetInteger, "Boolean": fmi.fmi2SetBoolean}
+        for kind, vr, n, values in self.fixed:
+            if setter[kind](c, vr, n, values) > WARNING:
                 return self._fail("refused", "setting the scenario's start values", ERROR)
-        for kind, cols, vr in self.param_groups:
-            if self._set(kind, vr, _array(kind, [point[j] for j in cols])) > WARNING:
+        for kind, cols, vr, n in self.param_groups:
+            if setter[kind](c, vr, n, _array(kind, [point[j] for j in cols])) > WARNING:
                 return self._fail("refused", "setting the design point's values", ERROR)
-        dll.fmi2EnterInitializationMode(c)
-        n_in = len(self.in_vr)
-        if n_in:
-            dll.fmi2SetReal(c, self.in_vr, n_in, self.in_rows[0])
-        status = dll.fmi2ExitInitializationMode(c)
+        fmi.fmi2EnterInitializationMode(c)
+        if self.n_in.value:
+            fmi.fmi2SetReal(c, self.in_vr, self.n_in, self.in_row0)
+        status = fmi.fmi2ExitInitializationMode(c)
         if status > WARNING:
             return self._fail("refused", "fmi2ExitInitializationMode", status)
-        get, do_step, rec_vr, n_rec, rows = dll.fmi2GetReal, dll.fmi2DoStep, self.rec_vr, self.n_rec, self.rows
-        get(c, rec_vr, n_rec, rows[0])
-        set_at, in_rows, slopes = self.set_at, self.in_rows, self.in_slopes
-        t1 = time.perf_counter_ns() if timing is not None else 0
-        for k, (t, h) in enumerate(self.steps):
-            if k in set_at and k > 0:
-                dll.fmi2SetReal(c, self.in_vr, n_in, in_rows[k])
-            if slopes is not None and k in set_at:
-                dll.fmi2SetRealInputDerivatives(c, self.in_vr, n_in, self.in_order, slopes[k])
-            status = do_step(c, t, h, 1)
-            if status > WARNING:
-                kind = "discarded" if status == DISCARD else "error"
-                return self._fail(kind, f"fmi2DoStep({t:.6g}, {h:.6g})", status)
-            get(c, rec_vr, n_rec, rows[k + 1])
-        if timing is not None:
-            t2 = time.perf_counter_ns()
-            timing["init_ns"] = timing.get("init_ns", 0) + (t1 - t0)
-            timing["steps_ns"] = timing.get("steps_ns", 0) + (t2 - t1)
+        get, do_step, rec_vr, n_rec, no_prior = fmi.fmi2GetReal, fmi.fmi2DoStep, self.rec_vr, self.n_rec, TRUE
+        get(c, rec_vr, n_rec, self.row0)
+        for inputs, slopes, steps in self.segments:
+            if inputs is not None:
+                fmi.fmi2SetReal(c, self.in_vr, self.n_in, inputs)
+            if slopes is not None:
+                fmi.fmi2SetRealInputDerivatives(c, self.in_vr, self.n_in, self.in_order, slopes)
+            for t, h, row in steps:  # the hot loop: two C calls per step
+                status = do_step(c, t, h, no_prior)
+                if status > WARNING:
+                    kind = "discarded" if status == DISCARD else "error"
+                    return self._fail(kind, f"fmi2DoStep({t.value:.6g}, {h.value:.6g})", status)
+                get(c, rec_vr, n_rec, row)
         return "ok", _last_warning(self.messages), evaluate_records(plan, self.samples)
 
     def _fail(self, kind, where, status):
@@ -190,6 +191,28 @@ class Instance:
         logged = [m for m in self.messages if m.startswith(("[error]", "[fatal]", "[discard]"))]
         detail = "; ".join(logged or self.messages[-3:]) or "(the FMU logged nothing)"
         return kind, f"{where} returned {STATUS.get(status, status)}: {detail}", None
+
+
+TRUE = c_int(1)
+RAW = ("fmi2Reset", "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
+       "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2GetReal", "fmi2DoStep",
+       "fmi2SetRealInputDerivatives")
+
+
+def raw_functions(dll):
+    """The FMI functions as bare ctypes function pointers, without argtypes:
+    every argument is passed as a ready ctypes object (made once per plan),
+    which halves the cost of a call against fmpy's functions, whose
+    argtypes convert each argument on every call (about 0.5 us instead of
+    1.2 us per call, measured; a run of case 2 at 1 ms makes 400 calls)."""
+    from types import SimpleNamespace
+
+    funcs = {}
+    for name in RAW:
+        f = dll[name]  # a new function object: fmpy's (dll.<name>) keeps its argtypes
+        f.restype = c_int
+        funcs[name] = f
+    return SimpleNamespace(**funcs)
 
 
 def _array(kind, values):

@@ -1,0 +1,184 @@
+#!/usr/bin/env python3
+"""Throughput of studies (issue 14): runs per second of the thesis's case 2
+at 1 ms communication steps (200 fmi2DoStep, the tibialis anterior force
+read after each for its peak, the angle at 0.2 s), serially in this process
+and on a LocalCluster of 1 and 2 workers; the per-run time split into the
+FMU's own time and the Python/Dask overhead; what 10^6 runs would take.
+
+    .venv/bin/python bench/study_throughput.py [--runs 4000] [--batch 256]
+
+The FMU's own time is measured inside this process: every FMI call of a
+run timed with perf_counter_ns (the timer's own cost subtracted), less the
+ctypes cost of a call (measured on fmi2GetReal with nvr = 0, which returns
+at once). The design varies each muscle's F0, L0, lts and pennation by
++-10 % (Latin hypercube), as the built-in sensitivity study does. Figures
+are wall-clock on a shared machine: other processes disturb them (the
+script prints the load average).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from ankle_study import execute, runner  # noqa: E402
+from ankle_study.store import read_results  # noqa: E402
+
+MUSCLES = ("soleus", "gasmed", "gaslat", "tibant")
+PROPS = ("maxIsometricForce", "optimalFiberLength", "tendonSlackLength", "optimalPennationAngle")
+
+
+def study_file(tmp: Path, runs: int, batch: int) -> Path:
+    params = "\n".join(f'"{m}.{p}" = {{ relative = 0.1 }}' for m in MUSCLES for p in PROPS)
+    path = tmp / "bench.toml"
+    path.write_text(f"""name = "bench"
+[scenario]
+case = 2
+stop_time = 0.2
+step = 1e-3
+[parameters]
+{params}
+[design]
+kind = "lhs"
+samples = {runs}
+seed = 1
+[[record]]
+name = "angle"
+variable = "ankle.angle"
+[[record]]
+name = "peak_tibant_force"
+variable = "tibant.tendonForce"
+kind = "max"
+[execution]
+batch_size = {batch}
+""")
+    return path
+
+
+class Timed:
+    """The FMU's functions with a clock around each call."""
+
+    def __init__(self, fmi):
+        self._dll, self.ns, self.calls = fmi, 0, 0
+
+    def __getattr__(self, name):
+        f = getattr(self._dll, name)
+        clock = time.perf_counter_ns
+
+        def timed(*args):
+            t = clock()
+            r = f(*args)
+            self.ns += clock() - t
+            self.calls += 1
+            return r
+
+        setattr(self, name, timed)
+        return timed
+
+
+def clock_cost_ns(n=200_000) -> float:
+    clock = time.perf_counter_ns
+    acc = 0
+    t0 = clock()
+    for _ in range(n):
+        t = clock()
+        acc += clock() - t
+    return acc / n
+
+
+def ctypes_cost_ns(inst, n=200_000) -> float:
+    """A call through ctypes that does nothing in the FMU (nvr = 0)."""
+    from ctypes import c_double, c_size_t, c_uint
+
+    get, c = inst.fmi.fmi2GetReal, inst.c
+    vr, buf, zero = (c_uint * 1)(0), (c_double * 1)(), c_size_t(0)
+    t0 = time.perf_counter_ns()
+    for _ in range(n):
+        get(c, vr, zero, buf)
+    return (time.perf_counter_ns() - t0) / n
+
+
+def serial_figures(prep, n_runs):
+    plan, points = prep.plan, prep.design[:n_runs]
+    with tempfile.TemporaryDirectory() as tmp:
+        runner.register_fmu(plan.fmu_sha256, runner.extract_fmu_bytes(prep.fmu_bytes, plan.fmu_sha256, tmp))
+        inst = runner.Instance(plan, runner._extracted[plan.fmu_sha256])
+        for p in points[:50]:  # warm up
+            inst.run(plan, p)
+        t0 = time.perf_counter()
+        for p in points:
+            status, _, _ = inst.run(plan, p)
+        wall = (time.perf_counter() - t0) / len(points)
+        ctypes_ns = ctypes_cost_ns(inst)
+        timer = Timed(inst.fmi)
+        inst.fmi = timer
+        for p in points:
+            inst.run(plan, p)
+        inst.fmi = timer._dll
+        clock_ns = clock_cost_ns()
+        calls = timer.calls / len(points)
+        in_fmi = (timer.ns / len(points) - calls * clock_ns) * 1e-9
+        own = in_fmi - calls * ctypes_ns * 1e-9
+        inst.slave.freeInstance()
+        runner.forget_fmu(plan.fmu_sha256)
+    return {"wall": wall, "in_fmi": in_fmi, "own": own, "calls": calls, "ctypes_ns": ctypes_ns}
+
+
+def dask_runs_per_s(prep, workers, out: Path):
+    from distributed import Client
+
+    with execute.local_cluster(workers) as cluster, Client(cluster) as client:
+        warm = execute.Prepared(prep.study, prep.plan, prep.design[: 2 * workers * prep.study.batch_size],
+                                prep.fmu_bytes, [])
+        execute.run_dask(warm, out / f"warm{workers}", client, fresh=True, progress=False)
+        t0 = time.perf_counter()
+        execute.run_dask(prep, out / f"w{workers}", client, fresh=True, progress=False)
+        dt = time.perf_counter() - t0
+    assert read_results(out / f"w{workers}").num_rows == len(prep.design)
+    return len(prep.design) / dt
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=int, default=4000)
+    ap.add_argument("--batch", type=int, default=256)
+    ap.add_argument("--fmu", type=Path, default=Path(os.environ.get("ANKLE_FMU", ROOT / "target/fmu/ankle.fmu")))
+    args = ap.parse_args(argv)
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
+          f"({len(os.sched_getaffinity(0))} cores)")
+    with tempfile.TemporaryDirectory(prefix="ankle-bench-") as tmp:
+        tmp = Path(tmp)
+        prep = execute.prepare(study_file(tmp, args.runs, args.batch), args.fmu, probe=False)
+        s = serial_figures(prep, min(args.runs, 2000))
+        r1 = dask_runs_per_s(prep, 1, tmp)
+        r2 = dask_runs_per_s(prep, 2, tmp)
+    us = 1e6
+    dask1 = 1 / r1
+    print(f"case 2, 1 ms steps ({len(prep.plan.times) - 1} fmi2DoStep + fmi2GetReal per run, "
+          f"{s['calls']:.0f} FMI calls per run), {args.runs} runs, batches of {args.batch}")
+    print(f"  FMU's own time per run          {s['own'] * us:8.1f} us")
+    print(f"  + ctypes marshalling            {(s['in_fmi'] - s['own']) * us:8.1f} us "
+          f"({s['ctypes_ns']:.0f} ns per call)")
+    print(f"  serial (this process) per run   {s['wall'] * us:8.1f} us  = {1 / s['wall']:7.0f} runs/s")
+    print(f"  Dask, 1 worker, per run         {dask1 * us:8.1f} us  = {r1:7.0f} runs/s")
+    print(f"  Dask, 2 workers                 {1 / r2 * us:8.1f} us  = {r2:7.0f} runs/s "
+          f"({r2 / r1:.2f}x one worker)")
+    over = dask1 - s["own"]
+    print(f"  Python + Dask overhead per run  {over * us:8.1f} us  = {over / s['own']:.2f}x the FMU's own time "
+          f"(of which Dask {(dask1 - s['wall']) * us:.1f} us)")
+    print(f"  10^6 runs: {1e6 / r2 / 60:.1f} min on 2 workers here; {1e6 * dask1 / 3600:.2f} worker-hours "
+          f"({1e6 * dask1 / 64 / 60:.1f} min on 64 such workers)")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
