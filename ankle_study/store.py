@@ -1,8 +1,12 @@
 """The result of a study: a directory of Parquet files, one per batch.
 
-    <out>/study.json          what the directory holds (study, plan digest,
-                              number of runs, batch size)
+    <out>/_study.json         what the directory holds (study, digest of its
+                              plan and design, number of runs, batch size)
     <out>/part-000017.parquet the rows of batch 17 (runs 17*B .. 18*B-1)
+
+Names that start with "_" or "." are skipped by pyarrow's dataset reader,
+so `pandas.read_parquet(out)` reads the rows and nothing else (also while
+a batch is being written: its temporary file starts with ".").
 
 A batch's file is written to a temporary name and renamed when complete,
 so the directory never holds a partial batch: after an interruption the
@@ -39,9 +43,9 @@ class ResultStore:
         """Open (or create) the result directory for a study. An existing
         directory is continued only if it holds the same study."""
         d = Path(directory)
-        path = d / "study.json"
+        path = d / "_study.json"
         if fresh and d.exists():
-            for p in d.glob("part-*.parquet*"):
+            for p in [*d.glob("part-*.parquet"), *d.glob(".part-*.tmp")]:
                 p.unlink()
             path.unlink(missing_ok=True)
         if path.exists():
@@ -52,8 +56,11 @@ class ResultStore:
                     f"{d} holds the results of a different study (or of this study with another "
                     "FMU, design or batch size); use --fresh to start over or --out for another directory")
         else:
+            if d.is_dir() and any(PART.match(p.name) for p in d.iterdir()):
+                raise StudyError(f"{d} holds result files but no _study.json saying of which study; "
+                                 "use --fresh to start over or --out for another directory")
             d.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(".json.tmp")
+            tmp = d / "._study.json.tmp"
             tmp.write_text(json.dumps(manifest, indent=2))
             os.replace(tmp, path)
         return cls(d, manifest, schema)
@@ -64,7 +71,7 @@ class ResultStore:
     def write_batch(self, batch: int, columns: dict) -> None:
         table = pa.Table.from_pydict(columns, schema=self.schema)
         final = self.dir / f"part-{batch:06d}.parquet"
-        tmp = self.dir / f"part-{batch:06d}.parquet.{os.getpid()}.tmp"
+        tmp = self.dir / f".part-{batch:06d}.parquet.{os.getpid()}.tmp"
         pq.write_table(table, tmp)
         os.replace(tmp, final)
 

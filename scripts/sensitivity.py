@@ -42,7 +42,7 @@ STUDIES = {
                     "peak_soleus_force": ("peak soleus tendon force", "N", None)},
     },
 }
-SIZES = (32, 64, 128, 256, 512, 1024)
+SIZES = (32, 64, 128, 256, 512, 1024, 2048, 4096)
 
 
 def short(name: str) -> str:
@@ -51,14 +51,14 @@ def short(name: str) -> str:
                            "tendonSlackLength": "lts", "optimalPennationAngle": "α0"}[prop]
 
 
-def run_studies(fmu, workers):
+def run_studies(fmu, workers, fresh=False):
     from distributed import Client
 
     with execute.local_cluster(workers) as cluster, Client(cluster) as client:
         for name in STUDIES:
             prep = execute.prepare(ROOT / "studies" / f"{name}.toml", fmu)
             print(f"{name}: {len(prep.design)} runs on {len(cluster.workers)} workers")
-            execute.run_dask(prep, ROOT / "out" / "studies" / name, client)
+            execute.run_dask(prep, ROOT / "out" / "studies" / name, client, fresh=fresh)
 
 
 def analyse(fmu):
@@ -170,10 +170,11 @@ def main(argv=None):
                    default=Path(os.environ.get("ANKLE_FMU", ROOT / "target" / "fmu" / "ankle.fmu")))
     p.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
     p.add_argument("--analyse-only", action="store_true", help="analyse the results in out/studies")
+    p.add_argument("--fresh", action="store_true", help="run the studies again from the start")
     p.add_argument("--img", type=Path, default=ROOT / "docs" / "img")
     args = p.parse_args(argv)
     if not args.analyse_only:
-        run_studies(args.fmu, args.workers)
+        run_studies(args.fmu, args.workers, args.fresh)
     results = analyse(args.fmu)
     args.img.mkdir(parents=True, exist_ok=True)
     plot(results, args.img)

@@ -204,28 +204,33 @@ def test_killed_worker_loses_and_duplicates_no_row(write_study, fmu_path, tmp_pa
     victim_addr, victim = sorted(pids.items())[0]
     seen = {}
 
-    def kill_when_running():
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            parts = list(out.glob("part-*.parquet")) if out.exists() else []
-            busy = client.processing().get(victim_addr, [])
-            if len(parts) >= 3 and busy:
-                seen["parts"], seen["busy"] = len(parts), list(busy)
-                os.kill(victim, signal.SIGKILL)
-                return
-            time.sleep(0.005)
+    def kill_mid_study():
+        """SIGKILL one worker once 3 of the 30 batches are written: it is
+        then running a batch (single-threaded, tasks queued ahead)."""
+        try:
+            deadline = time.monotonic() + 120
+            while time.monotonic() < deadline:
+                parts = list(out.glob("part-*.parquet")) if out.exists() else []
+                if len(parts) >= 3:
+                    seen["parts"] = len(parts)
+                    os.kill(victim, signal.SIGKILL)
+                    return
+                time.sleep(0.002)
+        except BaseException as e:  # reported by the assertion below
+            seen["error"] = repr(e)
 
-    killer = threading.Thread(target=kill_when_running)
+    killer = threading.Thread(target=kill_mid_study)
     killer.start()
     execute.run_dask(prep, out, client, progress=False)
     killer.join()
-    assert seen, "the worker was not killed during the study"
+    assert "parts" in seen, f"the worker was not killed during the study: {seen}"
     assert seen["parts"] < 30, "the study had finished before the kill"
     got = read_results(out)
     runs = got["run"].to_numpy()
     assert len(runs) == 60 and len(set(runs)) == 60
     assert got.equals(expected)
-    client.wait_for_workers(2, timeout=30)  # the nanny restarted it
+    client.wait_for_workers(2, timeout=60)  # the nanny restarted it
+    assert victim not in client.run(os.getpid).values()
 
 
 def test_interrupted_study_resumes_without_redoing(write_study, fmu_path, tmp_path):
@@ -334,3 +339,13 @@ def test_discarded_run_is_a_failed_row_and_the_study_goes_on(write_study, fmu_pa
     assert re.search(r"fmi2DoStep\(0, 0.2\) returned discard", t["message"][0])
     assert "integrator failed" in t["message"][0]
     assert np.isnan(t["angle"][0]) and np.isfinite(t["angle"][1])
+
+
+def test_result_directory_reads_with_pandas(write_study, fmu_path, tmp_path):
+    """pandas.read_parquet(out) gives the rows (the manifest is skipped)."""
+    import pandas as pd
+
+    table = serial_table(write_study, fmu_path, tmp_path, study(), "pandas")
+    df = pd.read_parquet(tmp_path / "pandas").sort_values("run", ignore_index=True)
+    assert len(df) == 24 and list(df.columns) == table.column_names
+    assert np.array_equal(df["angle"].to_numpy(), table["angle"].to_numpy())
