@@ -82,6 +82,7 @@ def analyse(fmu):
             results[name]["conv"][out] = convergence(problem, y, out, SIZES, seed=1)
             print_indices(name, label, ind, y)
             print_convergence(results[name]["conv"][out], ind)
+            print_without_guards(problem, table, y, out, ind)
     return results
 
 
@@ -96,6 +97,19 @@ def print_indices(name, label, ind, y):
         print(f"| {short(ind.names[j])} | {ind.S1[j]:.3f} | {ind.S1_conf[j]:.3f} | {ind.ST[j]:.3f} | "
               f"{ind.ST_conf[j]:.3f} |")
     print(f"sum S1 = {ind.S1.sum():.3f}, sum ST = {ind.ST.sum():.3f}")
+
+
+def print_without_guards(problem, table, y, out, ind):
+    """The check of docs/sensitivity.md: the indices again without the
+    blocks in which any run logged a warning (a model guard acted: the
+    force-velocity clamp, a fiber at its minimum length, the angle beyond
+    the fitted range), i.e. of the parameter space where no guard acts."""
+    warned = (table["message"] != "").to_numpy()
+    masked = np.where(warned, np.nan, y)
+    sub = sobol_indices(problem, masked, out, seed=1)
+    top = np.argsort(-ind.ST)[:4]
+    print(f"without the blocks with a warning ({sub.n_dropped} of {sub.n_dropped + sub.n_base} left out): "
+          + ", ".join(f"ST {short(ind.names[j])} {sub.ST[j]:.3f} ± {sub.ST_conf[j]:.3f}" for j in top))
 
 
 def print_convergence(conv, final):
