@@ -332,10 +332,12 @@ def _reference(spec, variable, stop_time, where, path):
     column = spec.get("column", variable)
     if "time" not in data.dtype.names or column not in data.dtype.names:
         raise StudyError(f"{where}: {p} needs columns time and {column}")
-    t = np.asarray(data["time"], float)
+    t, v = np.asarray(data["time"], float), np.asarray(data[column], float)
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+        raise StudyError(f"{where}: {p} has values that are not numbers")
     if t.min() < 0 or t.max() > stop_time:
         raise StudyError(f"{where}: reference times outside [0, {stop_time}]")
-    return (tuple(t), tuple(np.asarray(data[column], float)))
+    return (tuple(float(x) for x in t), tuple(float(x) for x in v))
 
 
 def parse_bytes(text, path) -> int:

@@ -349,3 +349,87 @@ def test_result_directory_reads_with_pandas(write_study, fmu_path, tmp_path):
     df = pd.read_parquet(tmp_path / "pandas").sort_values("run", ignore_index=True)
     assert len(df) == 24 and list(df.columns) == table.column_names
     assert np.array_equal(df["angle"].to_numpy(), table["angle"].to_numpy())
+
+
+# --- an existing cluster: the FMU and this package travel by themselves -------
+
+
+def test_existing_scheduler_and_workers_elsewhere(write_study, fmu_path, tmp_path):
+    """`dask scheduler` and `dask worker` started in a directory without this
+    repository on their path: --scheduler runs the study there, and the rows
+    are the serial ones."""
+    import json
+
+    d = study()
+    expected = serial_table(write_study, fmu_path, tmp_path, d)
+    remote = tmp_path / "remote"
+    remote.mkdir()
+    dask = str(ROOT / ".venv" / "bin" / "dask") if (ROOT / ".venv" / "bin" / "dask").exists() else "dask"
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    scheduler_file = remote / "scheduler.json"
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                               "--scheduler-file", str(scheduler_file)], cwd=remote, env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", str(scheduler_file), "--nworkers", "2",
+                                       "--nthreads", "1", "--no-dashboard", "--local-directory", str(remote / "w")],
+                                      cwd=remote, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        address = json.loads(scheduler_file.read_text())["address"]
+        from distributed import Client
+
+        with Client(address, timeout=60) as c:
+            c.wait_for_workers(2, timeout=60)
+            assert not any(c.run(lambda: any("ankle_study" in p for p in sys.path)).values())
+        out = tmp_path / "remote-out"
+        result = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), str(write_study(d)),
+                                 "--scheduler", address, "--fmu", str(fmu_path), "--out", str(out),
+                                 "--no-progress"], capture_output=True, text=True, timeout=300)
+        assert result.returncode == 0, result.stderr
+        assert f"on {address} (2 workers)" in result.stdout
+        assert read_results(out).equals(expected)
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+            p.wait(timeout=30)
+
+
+# --- records and inputs --------------------------------------------------------
+
+
+def test_rms_against_a_reference_trajectory(write_study, fmu_path, tmp_path):
+    """The nominal run's own angle (fmpy, 1 ms steps) as the reference: RMS
+    0 for the nominal point, positive for another. (The max record makes
+    the study step at 1 ms too: on another grid the angle differs within
+    the tolerance.)"""
+    from fmpy import simulate_fmu
+    from fmpy.util import read_csv
+
+    ref = simulate_fmu(str(fmu_path), stop_time=0.05, output_interval=1e-3, relative_tolerance=1e-6,
+                       input=read_csv(str(ROOT / "data" / "case2.csv")), output=["ankle.angle"])
+    lines = ["time,ankle.angle"] + [f"{float(t)!r},{float(a)!r}" for t, a in zip(ref["time"][::5], ref["ankle.angle"][::5])]
+    (tmp_path / "ref.csv").write_text("\n".join(lines) + "\n")
+    d = study(parameters={"tibant.maxIsometricForce": {"values": [905.0, 1000.0]}}, design={"kind": "grid"},
+              record=[{"name": "rms", "variable": "ankle.angle", "kind": "rms", "reference": "ref.csv"},
+                      {"name": "peak", "variable": "tibant.tendonForce", "kind": "max"}])
+    t = serial_table(write_study, fmu_path, tmp_path, d, "rms").to_pandas()
+    assert t["rms"][0] == 0.0
+    assert t["rms"][1] > 1e-4
+
+
+def test_ramp_input_needs_no_dense_grid(write_study, fmu_path, tmp_path):
+    """A ramp between two input rows is passed as value and derivative, so
+    the final angle from communication points at the breakpoints only
+    matches the one from 1 ms steps to the integrator's tolerance."""
+    (tmp_path / "ramp.csv").write_text(
+        "time,tibant.excitation,soleus.excitation\n0,0.1,0.02\n0.1,1,0.02\n0.2,1,0.02\n")
+    records = [{"name": "angle", "variable": "ankle.angle"}]
+    dense = records + [{"name": "peak", "variable": "tibant.tendonForce", "kind": "max"}]
+    base = dict(input="ramp.csv", stop_time=0.2, tolerance=1e-8)
+    sparse = execute.prepare(write_study(study(scenario=base, record=records), "sparse.toml"), fmu_path)
+    assert list(sparse.plan.times) == [0.0, 0.1, 0.2]
+    a = serial_table(write_study, fmu_path, tmp_path, study(scenario=base, record=records), "sparse")
+    b = serial_table(write_study, fmu_path, tmp_path, study(scenario=base, record=dense), "dense")
+    assert np.allclose(a["angle"].to_numpy(), b["angle"].to_numpy(), rtol=1e-5, atol=1e-7)
