@@ -14,15 +14,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-#: The thesis's scenarios (MODEL.md 11, data/README.md): input file and the
-#: start values that go with it (scripts/run_case.py holds the same cases
-#: for single runs; this is the study side's copy of two file names).
-CASES = {
-    1: {"input": ROOT / "data" / "case1.csv",
-        "start_values": {"gasmed.enabled": False, "gaslat.enabled": False, "tibant.enabled": False}},
-    2: {"input": ROOT / "data" / "case2.csv", "start_values": {}},
-}
-
 DESIGN_KINDS = ("grid", "lhs", "montecarlo", "saltelli")
 RECORD_KINDS = ("final", "max", "min", "at", "rms", "series")
 ENUM_PARAMETERS = {"controlMode": "control_mode", "muscleModel": "muscle_model"}
@@ -172,9 +163,10 @@ def _scenario_source(scen, path):
     if case is not None and input_file is not None:
         raise StudyError(f"{path}: scenario: give either case or input, not both")
     if case is not None:
-        if case not in CASES:
-            raise StudyError(f"{path}: scenario.case must be one of {sorted(CASES)}, not {case!r}")
-        return case, CASES[case]["input"], dict(CASES[case]["start_values"])
+        cases = thesis_cases()
+        if case not in cases:
+            raise StudyError(f"{path}: scenario.case must be one of {sorted(cases)}, not {case!r}")
+        return case, Path(cases[case]["input"]), dict(cases[case]["start_values"])
     if input_file is not None:
         p = Path(input_file)
         p = p if p.is_absolute() else (path.parent / p)
@@ -182,6 +174,18 @@ def _scenario_source(scen, path):
             raise StudyError(f"{path}: scenario.input: no such file {p}")
         return None, p, {}
     return None, None, {}
+
+
+def thesis_cases() -> dict:
+    """The thesis's scenarios (input file, start values) as
+    scripts/run_case.py defines them. Loaded when a study names a case, on
+    the client only (the workers get the finished plan)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("run_case", ROOT / "scripts" / "run_case.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.CASES
 
 
 def _enum_start_values(scen, variables, path) -> dict:

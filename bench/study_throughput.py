@@ -25,8 +25,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
@@ -88,7 +86,6 @@ class Timed:
 def clock_cost_ns(n=200_000) -> float:
     clock = time.perf_counter_ns
     acc = 0
-    t0 = clock()
     for _ in range(n):
         t = clock()
         acc += clock() - t
