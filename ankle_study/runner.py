@@ -235,8 +235,9 @@ def run_batch(plan: RunPlan, first: int, points: np.ndarray) -> dict:
     cols = {c: [] for c in plan.columns}
     for point in points:
         status, message, values = inst.run(plan, point)
-        if inst.broken:  # an fmi2Fatal: a new instance for the next point
+        if inst.broken:  # an fmi2Fatal: free it, a new instance for the next point
             _local.instances.pop(plan.fmu_sha256, None)
+            inst.slave.freeInstance()
             inst = instance_for(plan)
         out["status"].append(status)
         out["message"].append(message)

@@ -104,30 +104,36 @@ def ctypes_cost_ns(inst, n=200_000) -> float:
     return (time.perf_counter_ns() - t0) / n
 
 
-def serial_figures(prep, n_runs):
+def serial_figures(prep, n_runs, repeats=5):
+    """Per run, in this process: wall time, time inside the FMI calls, the
+    FMU's own time. Each the smallest of `repeats` passes over n_runs
+    points, alternating plain and timed passes (on a shared machine the
+    smallest is the least disturbed)."""
     plan, points = prep.plan, prep.design[:n_runs]
     with tempfile.TemporaryDirectory() as tmp:
         runner.register_fmu(plan.fmu_sha256, runner.extract_fmu_bytes(prep.fmu_bytes, plan.fmu_sha256, tmp))
         inst = runner.Instance(plan, runner._extracted[plan.fmu_sha256])
         for p in points[:50]:  # warm up
             inst.run(plan, p)
-        t0 = time.perf_counter()
-        for p in points:
-            status, _, _ = inst.run(plan, p)
-        wall = (time.perf_counter() - t0) / len(points)
-        ctypes_ns = ctypes_cost_ns(inst)
-        timer = Timed(inst.fmi)
-        inst.fmi = timer
-        for p in points:
-            inst.run(plan, p)
-        inst.fmi = timer._dll
-        clock_ns = clock_cost_ns()
-        calls = timer.calls / len(points)
-        in_fmi = (timer.ns / len(points) - calls * clock_ns) * 1e-9
-        own = in_fmi - calls * ctypes_ns * 1e-9
+        walls, in_fmis, ctypes_ns = [], [], min(ctypes_cost_ns(inst) for _ in range(3))
+        clock_ns = min(clock_cost_ns() for _ in range(3))
+        raw = inst.fmi
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for p in points:
+                inst.run(plan, p)
+            walls.append((time.perf_counter() - t0) / len(points))
+            inst.fmi = timer = Timed(raw)
+            for p in points:
+                inst.run(plan, p)
+            inst.fmi = raw
+            calls = timer.calls / len(points)
+            in_fmis.append((timer.ns / len(points) - calls * clock_ns) * 1e-9)
         inst.slave.freeInstance()
         runner.forget_fmu(plan.fmu_sha256)
-    return {"wall": wall, "in_fmi": in_fmi, "own": own, "calls": calls, "ctypes_ns": ctypes_ns}
+    in_fmi = min(in_fmis)
+    return {"wall": min(walls), "in_fmi": in_fmi, "own": in_fmi - calls * ctypes_ns * 1e-9,
+            "calls": calls, "ctypes_ns": ctypes_ns}
 
 
 def dask_runs_per_s(prep, workers, out: Path):
@@ -137,11 +143,23 @@ def dask_runs_per_s(prep, workers, out: Path):
         warm = execute.Prepared(prep.study, prep.plan, prep.design[: 2 * workers * prep.study.batch_size],
                                 prep.fmu_bytes, [])
         execute.run_dask(warm, out / f"warm{workers}", client, fresh=True, progress=False)
-        t0 = time.perf_counter()
-        execute.run_dask(prep, out / f"w{workers}", client, fresh=True, progress=False)
-        dt = time.perf_counter() - t0
+        best = None
+        for _ in range(2):  # the less disturbed of two passes
+            cpu0 = client.run(time.process_time)
+            t0 = time.perf_counter()
+            execute.run_dask(prep, out / f"w{workers}", client, fresh=True, progress=False)
+            dt = time.perf_counter() - t0
+            cpu1 = client.run(time.process_time)
+            if best is None or dt < best[0]:
+                best = (dt, [cpu1[w] - cpu0[w] for w in cpu0])
     assert read_results(out / f"w{workers}").num_rows == len(prep.design)
-    return len(prep.design) / dt
+    dt, cpu = best
+    # the CPU time each worker process got over the wall time: 1.0 = a core to itself
+    return len(prep.design) / dt, [c / dt for c in cpu], sum(cpu) / len(prep.design)
+
+
+def _shares(shares) -> str:
+    return " ".join(f"{x:.2f}" for x in shares)
 
 
 def main(argv=None):
@@ -156,8 +174,8 @@ def main(argv=None):
         tmp = Path(tmp)
         prep = execute.prepare(study_file(tmp, args.runs, args.batch), args.fmu, probe=False)
         s = serial_figures(prep, min(args.runs, 2000))
-        r1 = dask_runs_per_s(prep, 1, tmp)
-        r2 = dask_runs_per_s(prep, 2, tmp)
+        r1, share1, cpu1 = dask_runs_per_s(prep, 1, tmp)
+        r2, share2, cpu2 = dask_runs_per_s(prep, 2, tmp)
     us = 1e6
     dask1 = 1 / r1
     print(f"case 2, 1 ms steps ({len(prep.plan.times) - 1} fmi2DoStep + fmi2GetReal per run, "
@@ -169,9 +187,15 @@ def main(argv=None):
     print(f"  Dask, 1 worker, per run         {dask1 * us:8.1f} us  = {r1:7.0f} runs/s")
     print(f"  Dask, 2 workers                 {1 / r2 * us:8.1f} us  = {r2:7.0f} runs/s "
           f"({r2 / r1:.2f}x one worker)")
+    print(f"  CPU each worker got (1 = a whole core): 1 worker {_shares(share1)}, 2 workers {_shares(share2)}")
+    print(f"  worker CPU time per run: 1 worker {cpu1 * us:.1f} us, 2 workers {cpu2 * us:.1f} us "
+          f"(2 workers with a core each: {2 * cpu1 / cpu2:.2f}x one)")
     over = dask1 - s["own"]
     print(f"  Python + Dask overhead per run  {over * us:8.1f} us  = {over / s['own']:.2f}x the FMU's own time "
-          f"(of which Dask {(dask1 - s['wall']) * us:.1f} us)")
+          f"(wall clock; of which Dask {(dask1 - s['wall']) * us:.1f} us)")
+    over_cpu = cpu1 - s["own"]
+    print(f"  the same in worker CPU time     {over_cpu * us:8.1f} us  = {over_cpu / s['own']:.2f}x "
+          "(what the worker computed besides the FMU, whatever else shared its core)")
     print(f"  10^6 runs: {1e6 / r2 / 60:.1f} min on 2 workers here; {1e6 * dask1 / 3600:.2f} worker-hours "
           f"({1e6 * dask1 / 64 / 60:.1f} min on 64 such workers)")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
