@@ -16,6 +16,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 DESIGN_KINDS = ("grid", "lhs", "montecarlo", "saltelli")
 RECORD_KINDS = ("final", "max", "min", "at", "rms", "series")
+SCENARIO_KEYS = {"case", "input", "inputs", "start_values", "stop_time", "step", "tolerance",
+                 "control_mode", "muscle_model"}
 ENUM_PARAMETERS = {"controlMode": "control_mode", "muscleModel": "muscle_model"}
 
 
@@ -86,6 +88,8 @@ def parse_study(raw: dict, model_description, path=Path("<study>")) -> Study:
         raise StudyError(f"{path}: unknown section(s) {sorted(unknown)}")
     variables = {v.name: v for v in model_description.modelVariables}
     scen = _table(raw, "scenario", path)
+    _known_keys(scen, SCENARIO_KEYS, "scenario", path)
+    _known_keys(raw.get("execution", {}), {"batch_size", "memory"}, "execution", path)
     case, input_file, start_values = _scenario_source(scen, path)
     start_values.update(_enum_start_values(scen, variables, path))
     for name, value in dict(scen.get("start_values", {})).items():
@@ -132,6 +136,12 @@ def record_columns(record: Record) -> list[str]:
     return [record.name]
 
 
+def _known_keys(table: dict, known: set, where: str, path) -> None:
+    unknown = set(table) - known
+    if unknown:
+        raise StudyError(f"{path}: {where}: unknown key(s) {sorted(unknown)}; known: {sorted(known)}")
+
+
 def _table(raw, key, path) -> dict:
     value = raw.get(key)
     if not isinstance(value, dict):
@@ -141,7 +151,9 @@ def _table(raw, key, path) -> dict:
 
 def _variable(name, variables, path, where):
     if name not in variables:
-        close = [v for v in variables if v.lower().endswith(name.split(".")[-1].lower())][:3]
+        import difflib
+
+        close = difflib.get_close_matches(name, list(variables), n=3)
         hint = f" (did you mean {', '.join(close)}?)" if close else ""
         raise StudyError(f"{path}: {where}: unknown variable {name!r}: "
                          f"the FMU has no such variable{hint}")
@@ -222,6 +234,7 @@ def _parameter(name, spec, variables, path) -> Parameter:
     where = f"{path}: parameters.{name}"
     if not isinstance(spec, dict):
         raise StudyError(f"{where}: give a table, e.g. {{ relative = 0.1 }}")
+    _known_keys(spec, {"values", "distribution", "mean", "sd", "relative", "range"}, f"parameters.{name}", path)
     if "values" in spec:
         values = tuple(spec["values"])
         if not values:
@@ -274,6 +287,7 @@ def _check_bounds(var, value, where):
 
 def _design(spec, params, path) -> dict:
     kind = spec.get("kind")
+    _known_keys(spec, {"kind", "levels", "samples", "seed"}, "design", path)
     if kind not in DESIGN_KINDS:
         raise StudyError(f"{path}: design.kind must be one of {DESIGN_KINDS}, not {kind!r}")
     design = dict(spec)
@@ -299,6 +313,7 @@ def _design(spec, params, path) -> dict:
 
 def _record(spec, variables, stop_time, path) -> Record:
     name, variable, kind = spec.get("name"), spec.get("variable"), spec.get("kind", "final")
+    _known_keys(spec, {"name", "variable", "kind", "times", "at", "reference", "column"}, f"record {name!r}", path)
     if not name or not variable:
         raise StudyError(f"{path}: every [[record]] needs name and variable")
     where = f"{path}: record {name!r}"

@@ -433,3 +433,12 @@ def test_ramp_input_needs_no_dense_grid(write_study, fmu_path, tmp_path):
     a = serial_table(write_study, fmu_path, tmp_path, study(scenario=base, record=records), "sparse")
     b = serial_table(write_study, fmu_path, tmp_path, study(scenario=base, record=dense), "dense")
     assert np.allclose(a["angle"].to_numpy(), b["angle"].to_numpy(), rtol=1e-5, atol=1e-7)
+
+
+def test_unknown_key_refused_with_a_suggestion(write_study, fmu_path):
+    d = study(scenario={"case": 2, "stop_tme": 0.1})
+    with pytest.raises(StudyError, match="scenario: unknown key\\(s\\) \\['stop_tme'\\]"):
+        execute.prepare(write_study(d), fmu_path)
+    d = study(parameters={"soleus.maxIsometricForc": {"relative": 0.1}})
+    with pytest.raises(StudyError, match="did you mean soleus.maxIsometricForce"):
+        execute.prepare(write_study(d), fmu_path)
