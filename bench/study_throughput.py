@@ -25,6 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
@@ -104,36 +106,42 @@ def ctypes_cost_ns(inst, n=200_000) -> float:
     return (time.perf_counter_ns() - t0) / n
 
 
-def serial_figures(prep, n_runs, repeats=5):
+def serial_figures(prep, n_points=300, repeats=7):
     """Per run, in this process: wall time, time inside the FMI calls, the
-    FMU's own time. Each the smallest of `repeats` passes over n_runs
-    points, alternating plain and timed passes (on a shared machine the
-    smallest is the least disturbed)."""
-    plan, points = prep.plan, prep.design[:n_runs]
+    FMU's own time, CPU time. Each run of n_points design points is
+    repeated `repeats` times, plain and timed alternately, and each point's
+    smallest time is kept: on a shared machine the smallest is the one
+    least disturbed by other processes (a preempted call counts its wait)."""
+    plan, points = prep.plan, prep.design[:n_points]
     with tempfile.TemporaryDirectory() as tmp:
         runner.register_fmu(plan.fmu_sha256, runner.extract_fmu_bytes(prep.fmu_bytes, plan.fmu_sha256, tmp))
         inst = runner.Instance(plan, runner._extracted[plan.fmu_sha256])
         for p in points[:50]:  # warm up
             inst.run(plan, p)
-        walls, in_fmis, ctypes_ns = [], [], min(ctypes_cost_ns(inst) for _ in range(3))
+        ctypes_ns = min(ctypes_cost_ns(inst) for _ in range(3))
         clock_ns = min(clock_cost_ns() for _ in range(3))
-        raw = inst.fmi
+        raw, clock = inst.fmi, time.perf_counter_ns
+        wall = np.full(len(points), np.inf)
+        in_fmi = np.full(len(points), np.inf)
+        cpu = np.inf
         for _ in range(repeats):
-            t0 = time.perf_counter()
-            for p in points:
+            c0 = time.process_time()
+            for i, p in enumerate(points):
+                t = clock()
                 inst.run(plan, p)
-            walls.append((time.perf_counter() - t0) / len(points))
-            inst.fmi = timer = Timed(raw)
-            for p in points:
+                wall[i] = min(wall[i], clock() - t)
+            cpu = min(cpu, (time.process_time() - c0) / len(points))
+            for i, p in enumerate(points):
+                inst.fmi = timer = Timed(raw)
                 inst.run(plan, p)
+                in_fmi[i] = min(in_fmi[i], timer.ns - timer.calls * clock_ns)
             inst.fmi = raw
-            calls = timer.calls / len(points)
-            in_fmis.append((timer.ns / len(points) - calls * clock_ns) * 1e-9)
+        calls = timer.calls
         inst.slave.freeInstance()
         runner.forget_fmu(plan.fmu_sha256)
-    in_fmi = min(in_fmis)
-    return {"wall": min(walls), "in_fmi": in_fmi, "own": in_fmi - calls * ctypes_ns * 1e-9,
-            "calls": calls, "ctypes_ns": ctypes_ns}
+    in_fmi_s = in_fmi.mean() * 1e-9
+    return {"wall": wall.mean() * 1e-9, "in_fmi": in_fmi_s, "own": in_fmi_s - calls * ctypes_ns * 1e-9,
+            "calls": calls, "ctypes_ns": ctypes_ns, "cpu": cpu}
 
 
 def dask_runs_per_s(prep, workers, out: Path):
@@ -173,7 +181,7 @@ def main(argv=None):
     with tempfile.TemporaryDirectory(prefix="ankle-bench-") as tmp:
         tmp = Path(tmp)
         prep = execute.prepare(study_file(tmp, args.runs, args.batch), args.fmu, probe=False)
-        s = serial_figures(prep, min(args.runs, 2000))
+        s = serial_figures(prep)
         r1, share1, cpu1 = dask_runs_per_s(prep, 1, tmp)
         r2, share2, cpu2 = dask_runs_per_s(prep, 2, tmp)
     us = 1e6
@@ -183,7 +191,8 @@ def main(argv=None):
     print(f"  FMU's own time per run          {s['own'] * us:8.1f} us")
     print(f"  + ctypes marshalling            {(s['in_fmi'] - s['own']) * us:8.1f} us "
           f"({s['ctypes_ns']:.0f} ns per call)")
-    print(f"  serial (this process) per run   {s['wall'] * us:8.1f} us  = {1 / s['wall']:7.0f} runs/s")
+    print(f"  serial (this process) per run   {s['wall'] * us:8.1f} us  = {1 / s['wall']:7.0f} runs/s "
+          f"(CPU time {s['cpu'] * us:.1f} us)")
     print(f"  Dask, 1 worker, per run         {dask1 * us:8.1f} us  = {r1:7.0f} runs/s")
     print(f"  Dask, 2 workers                 {1 / r2 * us:8.1f} us  = {r2:7.0f} runs/s "
           f"({r2 / r1:.2f}x one worker)")
@@ -194,8 +203,8 @@ def main(argv=None):
     print(f"  Python + Dask overhead per run  {over * us:8.1f} us  = {over / s['own']:.2f}x the FMU's own time "
           f"(wall clock; of which Dask {(dask1 - s['wall']) * us:.1f} us)")
     over_cpu = cpu1 - s["own"]
-    print(f"  the same in worker CPU time     {over_cpu * us:8.1f} us  = {over_cpu / s['own']:.2f}x "
-          "(what the worker computed besides the FMU, whatever else shared its core)")
+    print(f"  the same in CPU time            {over_cpu * us:8.1f} us  = {over_cpu / s['own']:.2f}x the FMU's own time "
+          f"(worker CPU per run less the FMU's; of which Dask {(cpu1 - s['cpu']) * us:.1f} us)")
     print(f"  10^6 runs: {1e6 / r2 / 60:.1f} min on 2 workers here; {1e6 * dask1 / 3600:.2f} worker-hours "
           f"({1e6 * dask1 / 64 / 60:.1f} min on 64 such workers)")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
