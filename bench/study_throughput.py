@@ -10,10 +10,14 @@ FMU's own time and the Python/Dask overhead; what 10^6 runs would take.
 The FMU's own time is measured inside this process: every FMI call of a
 run timed with perf_counter_ns (the timer's own cost subtracted), less the
 ctypes cost of a call (measured on fmi2GetReal with nvr = 0, which returns
-at once). The design varies each muscle's F0, L0, lts and pennation by
-+-10 % (Latin hypercube), as the built-in sensitivity study does. Figures
-are wall-clock on a shared machine: other processes disturb them (the
-script prints the load average).
+at once); each of 300 design points is run 7 times and its smallest time
+kept, so that a call preempted by another process does not count its wait.
+The design varies each muscle's F0, L0, lts and pennation by +-10 % (Latin
+hypercube), as the built-in sensitivity study does. The Dask figures are
+wall clock, the better of two passes, on a machine that may be shared: the
+script prints the load average, the share of a core each worker process
+got (its CPU time over the wall time) and the workers' CPU time per run,
+which is what the throughput would be with a core per worker.
 """
 
 from __future__ import annotations
@@ -205,8 +209,9 @@ def main(argv=None):
     over_cpu = cpu1 - s["own"]
     print(f"  the same in CPU time            {over_cpu * us:8.1f} us  = {over_cpu / s['own']:.2f}x the FMU's own time "
           f"(worker CPU per run less the FMU's; of which Dask {(cpu1 - s['cpu']) * us:.1f} us)")
-    print(f"  10^6 runs: {1e6 / r2 / 60:.1f} min on 2 workers here; {1e6 * dask1 / 3600:.2f} worker-hours "
-          f"({1e6 * dask1 / 64 / 60:.1f} min on 64 such workers)")
+    print(f"  10^6 runs: {1e6 / r2 / 60:.1f} min as measured on 2 workers here; "
+          f"{1e6 * cpu2 / 2 / 60:.1f} min with a core for each of 2 workers; "
+          f"{1e6 * cpu1 / 3600:.2f} core-hours in all ({1e6 * cpu1 / 64 / 60:.1f} min on 64 cores)")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
