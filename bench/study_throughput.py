@@ -122,13 +122,15 @@ def serial_figures(prep, n_points=300, repeats=7):
         inst = runner.Instance(plan, runner._extracted[plan.fmu_sha256])
         for p in points[:50]:  # warm up
             inst.run(plan, p)
-        ctypes_ns = min(ctypes_cost_ns(inst) for _ in range(3))
-        clock_ns = min(clock_cost_ns() for _ in range(3))
+        ctypes_ns, clock_ns = np.inf, np.inf
         raw, clock = inst.fmi, time.perf_counter_ns
         wall = np.full(len(points), np.inf)
         in_fmi = np.full(len(points), np.inf)
         cpu = np.inf
         for _ in range(repeats):
+            for _ in range(10):  # short bursts: the least disturbed one counts
+                ctypes_ns = min(ctypes_ns, ctypes_cost_ns(inst, 20_000))
+                clock_ns = min(clock_ns, clock_cost_ns(20_000))
             c0 = time.process_time()
             for i, p in enumerate(points):
                 t = clock()
@@ -138,9 +140,10 @@ def serial_figures(prep, n_points=300, repeats=7):
             for i, p in enumerate(points):
                 inst.fmi = timer = Timed(raw)
                 inst.run(plan, p)
-                in_fmi[i] = min(in_fmi[i], timer.ns - timer.calls * clock_ns)
+                in_fmi[i] = min(in_fmi[i], timer.ns)
             inst.fmi = raw
         calls = timer.calls
+        in_fmi -= calls * clock_ns
         inst.slave.freeInstance()
         runner.forget_fmu(plan.fmu_sha256)
     in_fmi_s = in_fmi.mean() * 1e-9
