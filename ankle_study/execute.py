@@ -192,6 +192,13 @@ def run_serial(prep: Prepared, out, fresh=False, progress=True) -> ResultStore:
     return store
 
 
+def available_cores() -> int:
+    """The cores this process may run on (Linux: its affinity mask)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
 def local_cluster(n_workers: int | None = None):
     """A LocalCluster sized to the machine: one single-threaded worker
     process per core (the FMU computes, it does not wait: more threads than
@@ -200,7 +207,7 @@ def local_cluster(n_workers: int | None = None):
 
     from distributed import LocalCluster
 
-    n = n_workers or len(os.sched_getaffinity(0))
+    n = n_workers or available_cores()
     return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                         silence_logs=logging.ERROR)
 

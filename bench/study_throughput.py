@@ -184,7 +184,7 @@ def main(argv=None):
     ap.add_argument("--fmu", type=Path, default=Path(os.environ.get("ANKLE_FMU", ROOT / "target/fmu/ankle.fmu")))
     args = ap.parse_args(argv)
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
-          f"({len(os.sched_getaffinity(0))} cores)")
+          f"({execute.available_cores()} cores)")
     with tempfile.TemporaryDirectory(prefix="ankle-bench-") as tmp:
         tmp = Path(tmp)
         prep = execute.prepare(study_file(tmp, args.runs, args.batch), args.fmu, probe=False)
