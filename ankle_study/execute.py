@@ -220,7 +220,9 @@ def run_dask(prep: Prepared, out, client, fresh=False, progress=True) -> ResultS
     install_on_workers(client, prep)
     todo = list(batches(prep, store.done_batches()))
     bar = _progress(len(prep.design), len(prep.design) - sum(len(p) for _, _, p in todo), progress)
-    key = prep.plan.plan_id[:12]
+    # Task keys name the plan and the design points (the directory's digest):
+    # a key still held from an earlier study on this client is the same runs.
+    key = store.manifest["digest"][:16]
     futures = {}
     for k, first, points in todo:
         fut = client.submit(runner.run_batch, prep.plan, first, points, key=f"ankle-study-{key}-{k}",
