@@ -77,6 +77,10 @@ def main(argv=None) -> int:
         print(f"study: interrupted; the batches done are in {out}; run the same command to resume",
               file=sys.stderr)
         return 130
+    except Exception as e:  # e.g. distributed's KilledWorker: a batch whose workers kept dying
+        print(f"study: error: {type(e).__name__}: {e}\nstudy: the batches done are in {out}; "
+              "run the same command to resume", file=sys.stderr)
+        return 1
     summarize(out)
     return 0
 
