@@ -6,7 +6,8 @@ how each recorded quantity is read from the samples.
 Communication points are placed only where something is recorded or an
 input changes: 0, the stop time, every breakpoint of the input table, every
 time a record asks for, and the regular grid of `step` only when a record
-needs the whole trajectory (max, min). Between breakpoints an input is a
+needs the whole trajectory (max, min); then no step is longer than
+`max_step` (default 10 ms, see spec.DEFAULT_MAX_STEP). Between breakpoints an input is a
 line, given to the FMU as its value and first derivative
 (fmi2SetRealInputDerivatives), so a sparse grid loses nothing of the input.
 """
@@ -147,7 +148,16 @@ def _communication_points(study: Study, input_times) -> np.ndarray:
     keep[1:] = np.diff(t) > TIME_EPS * max(stop, 1.0)
     t = t[keep]
     t[-1] = stop  # a grid point within TIME_EPS of the stop time is the stop time
-    return t
+    return _limit_steps(t, study.max_step)
+
+
+def _limit_steps(t: np.ndarray, max_step: float) -> np.ndarray:
+    """Split every interval longer than max_step into equal steps."""
+    out = [t[:1]]
+    for a, b in zip(t[:-1], t[1:]):
+        n = int(np.ceil((b - a) / max_step - 1e-9))
+        out.append(a + (b - a) * np.arange(1, n + 1) / n if n > 1 else np.array([b]))
+    return np.concatenate(out)
 
 
 def _input_schedule(times, input_times, table):

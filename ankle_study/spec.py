@@ -16,8 +16,13 @@ ROOT = Path(__file__).resolve().parent.parent
 
 DESIGN_KINDS = ("grid", "lhs", "montecarlo", "saltelli")
 RECORD_KINDS = ("final", "max", "min", "at", "rms", "series")
-SCENARIO_KEYS = {"case", "input", "inputs", "start_values", "stop_time", "step", "tolerance",
+SCENARIO_KEYS = {"case", "input", "inputs", "start_values", "stop_time", "step", "max_step", "tolerance",
                  "control_mode", "muscle_model"}
+#: The longest communication step by default. The FMU's integrator gives up
+#: after 100,000 internal steps in one fmi2DoStep (fmi2Discard, "too many
+#: steps in one call"); where a guard of the model makes it crawl, one long
+#: step of 0.2 s exceeds that while 10 ms steps do not (docs/sensitivity.md).
+DEFAULT_MAX_STEP = 0.01
 ENUM_PARAMETERS = {"controlMode": "control_mode", "muscleModel": "muscle_model"}
 
 
@@ -60,6 +65,7 @@ class Study:
     start_values: dict  # fixed start values of the scenario
     stop_time: float
     step: float
+    max_step: float
     tolerance: float
     parameters: list[Parameter]
     design: dict
@@ -104,6 +110,9 @@ def parse_study(raw: dict, model_description, path=Path("<study>")) -> Study:
         inputs[name] = float(value)
     stop_time = _positive(scen.get("stop_time", 0.2), "scenario.stop_time", path)
     step = _positive(scen.get("step", 1e-3), "scenario.step", path)
+    max_step = _positive(scen.get("max_step", max(DEFAULT_MAX_STEP, step)), "scenario.max_step", path)
+    if max_step < step:
+        raise StudyError(f"{path}: scenario.max_step ({max_step}) is shorter than scenario.step ({step})")
     tolerance = _positive(scen.get("tolerance", 1e-6), "scenario.tolerance", path)
     params = [_parameter(n, d, variables, path) for n, d in _table(raw, "parameters", path).items()]
     if not params:
@@ -123,7 +132,7 @@ def parse_study(raw: dict, model_description, path=Path("<study>")) -> Study:
     memory = parse_bytes(exe["memory"], path) if "memory" in exe else None
     return Study(
         name=str(raw.get("name", path.stem)), path=path, case=case, input_file=input_file,
-        inputs=inputs, start_values=start_values, stop_time=stop_time, step=step,
+        inputs=inputs, start_values=start_values, stop_time=stop_time, step=step, max_step=max_step,
         tolerance=tolerance, parameters=params, design=design, records=records,
         batch_size=batch_size, memory_bytes=memory, raw=raw,
     )

@@ -331,7 +331,8 @@ def test_discarded_run_is_a_failed_row_and_the_study_goes_on(write_study, fmu_pa
     one 0.2 s communication step (too many steps in one call: fmi2Discard):
     the row says so, the next point runs."""
     d = study(parameters={"foot.inertia": {"values": [1e-9, 0.0147663]}}, design={"kind": "grid"},
-              scenario={"case": 2, "stop_time": 0.2}, record=[{"name": "angle", "variable": "ankle.angle"}])
+              scenario={"case": 2, "stop_time": 0.2, "max_step": 0.2},
+              record=[{"name": "angle", "variable": "ankle.angle"}])
     prep = execute.prepare(write_study(d), fmu_path)
     execute.run_serial(prep, tmp_path / "discard", progress=False)
     t = read_results(tmp_path / "discard").to_pandas()
@@ -427,7 +428,7 @@ def test_ramp_input_needs_no_dense_grid(write_study, fmu_path, tmp_path):
         "time,tibant.excitation,soleus.excitation\n0,0.1,0.02\n0.1,1,0.02\n0.2,1,0.02\n")
     records = [{"name": "angle", "variable": "ankle.angle"}]
     dense = records + [{"name": "peak", "variable": "tibant.tendonForce", "kind": "max"}]
-    base = dict(input="ramp.csv", stop_time=0.2, tolerance=1e-8)
+    base = dict(input="ramp.csv", stop_time=0.2, tolerance=1e-8, max_step=0.2)
     sparse = execute.prepare(write_study(study(scenario=base, record=records), "sparse.toml"), fmu_path)
     assert list(sparse.plan.times) == [0.0, 0.1, 0.2]
     a = serial_table(write_study, fmu_path, tmp_path, study(scenario=base, record=records), "sparse")
@@ -442,3 +443,14 @@ def test_unknown_key_refused_with_a_suggestion(write_study, fmu_path):
     d = study(parameters={"soleus.maxIsometricForc": {"relative": 0.1}})
     with pytest.raises(StudyError, match="did you mean soleus.maxIsometricForce"):
         execute.prepare(write_study(d), fmu_path)
+
+
+def test_long_steps_are_split_at_max_step(write_study, fmu_path):
+    """Only the angle at 0.2 s is recorded: 20 steps of the default 10 ms,
+    or 4 of max_step = 0.05, instead of one of 0.2 s."""
+    rec = [{"name": "angle", "variable": "ankle.angle"}]
+    prep = execute.prepare(write_study(study(record=rec, scenario={"case": 2, "stop_time": 0.2})), fmu_path)
+    assert np.allclose(np.diff(prep.plan.times), 0.01) and len(prep.plan.times) == 21
+    d = study(record=rec, scenario={"case": 2, "stop_time": 0.2, "max_step": 0.05})
+    prep = execute.prepare(write_study(d, "long.toml"), fmu_path)
+    assert np.allclose(prep.plan.times, [0, 0.05, 0.1, 0.15, 0.2])
