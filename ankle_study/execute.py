@@ -205,11 +205,21 @@ def local_cluster(n_workers: int | None = None):
     cores would only share them)."""
     import logging
 
+    import dask
     from distributed import LocalCluster
 
     n = n_workers or available_cores()
-    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                        silence_logs=logging.ERROR)
+    # Without the workers' statistical profiler: it samples every thread's
+    # stack every 10 ms, CPU time taken from the runs (the nannies pass this
+    # configuration on to the worker processes).
+    with dask.config.set(WORKER_CONFIG):
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                            silence_logs=logging.ERROR)
+
+
+#: Dask settings for the workers of a study (README: how to give them to
+#: `dask worker` on other machines).
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 
 
 def run_dask(prep: Prepared, out, client, fresh=False, progress=True) -> ResultStore:
