@@ -454,3 +454,51 @@ def test_long_steps_are_split_at_max_step(write_study, fmu_path):
     d = study(record=rec, scenario={"case": 2, "stop_time": 0.2, "max_step": 0.05})
     prep = execute.prepare(write_study(d, "long.toml"), fmu_path)
     assert np.allclose(prep.plan.times, [0, 0.05, 0.1, 0.15, 0.2])
+
+
+@pytest.mark.parametrize("design, n", [
+    ({"kind": "grid", "levels": 4}, 4 ** 3),
+    ({"kind": "lhs", "samples": 10, "seed": 2}, 10),
+    ({"kind": "montecarlo", "samples": 10, "seed": 2}, 10),
+    ({"kind": "saltelli", "samples": 8, "seed": 2}, 8 * (3 + 2)),
+])
+def test_designs_sized_seeded_and_within_their_ranges(write_study, fmu_path, model_description, design, n):
+    from ankle_study.design import build_design, design_size
+    from ankle_study.spec import load_study
+
+    st = load_study(write_study(study(design=design)), model_description)
+    x = build_design(st)
+    assert x.shape == (n, 3) and design_size(st) == n
+    assert np.array_equal(x, build_design(st)), "the same seed gives the same design"
+    for j, p in enumerate(st.parameters):
+        assert p.low <= x[:, j].min() and x[:, j].max() <= p.high
+    if design["kind"] != "grid":
+        other = load_study(write_study(study(design={**design, "seed": 3}), "other.toml"), model_description)
+        assert not np.array_equal(x, build_design(other))
+
+
+def test_saltelli_power_of_two_and_no_values_outside_grid(write_study, fmu_path):
+    with pytest.raises(StudyError, match="power of 2 for saltelli, not 10"):
+        execute.prepare(write_study(study(design={"kind": "saltelli", "samples": 10})), fmu_path)
+    d = study(parameters={"controlMode": {"values": [1, 2]}}, design={"kind": "lhs", "samples": 4})
+    with pytest.raises(StudyError, match="values = \\[...\\] only in a grid design"):
+        execute.prepare(write_study(d), fmu_path)
+
+
+def test_sobol_indices_of_a_known_function_and_failed_blocks():
+    """y = x1 + 2 x2 (+ 0 x3) on [0, 1]^3: S1 = ST = 0.2, 0.8, 0. A failed
+    run (NaN) removes its whole block of D+2 runs, and is counted."""
+    from SALib.sample import sobol as sobol_sample
+
+    from ankle_study.sobol import sobol_indices
+
+    problem = {"num_vars": 3, "names": ["a", "b", "c"], "bounds": [[0, 1]] * 3, "dists": ["unif"] * 3}
+    x = sobol_sample.sample(problem, 1024, calc_second_order=False, seed=1)
+    y = x[:, 0] + 2 * x[:, 1]
+    ind = sobol_indices(problem, y, "y", seed=1)
+    assert np.allclose(ind.S1, [0.2, 0.8, 0.0], atol=0.03)
+    assert np.allclose(ind.ST, [0.2, 0.8, 0.0], atol=0.03)
+    y[7] = np.nan  # in block 1 (rows 5..9)
+    ind = sobol_indices(problem, y, "y", seed=1)
+    assert (ind.n_base, ind.n_dropped) == (1023, 1)
+    assert np.allclose(ind.ST, [0.2, 0.8, 0.0], atol=0.03)
