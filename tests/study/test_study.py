@@ -196,7 +196,7 @@ def test_two_workers_give_the_serial_rows(write_study, fmu_path, tmp_path, clien
 
 def test_killed_worker_loses_and_duplicates_no_row(write_study, fmu_path, tmp_path, client):
     d = study(scenario={"case": 2, "stop_time": 0.2, "step": 1e-3},
-              design={"kind": "lhs", "samples": 60, "seed": 5}, execution={"batch_size": 2})
+              design={"kind": "lhs", "samples": 120, "seed": 5}, execution={"batch_size": 2})
     expected = serial_table(write_study, fmu_path, tmp_path, d)
     prep = execute.prepare(write_study(d), fmu_path)
     out = tmp_path / "killed"
@@ -205,7 +205,7 @@ def test_killed_worker_loses_and_duplicates_no_row(write_study, fmu_path, tmp_pa
     seen = {}
 
     def kill_mid_study():
-        """SIGKILL one worker once 3 of the 30 batches are written: it is
+        """SIGKILL one worker once 3 of the 60 batches are written: it is
         then running a batch (single-threaded, tasks queued ahead)."""
         try:
             deadline = time.monotonic() + 120
@@ -224,10 +224,10 @@ def test_killed_worker_loses_and_duplicates_no_row(write_study, fmu_path, tmp_pa
     execute.run_dask(prep, out, client, progress=False)
     killer.join()
     assert "parts" in seen, f"the worker was not killed during the study: {seen}"
-    assert seen["parts"] < 30, "the study had finished before the kill"
+    assert seen["parts"] < 60, "the study had finished before the kill"
     got = read_results(out)
     runs = got["run"].to_numpy()
-    assert len(runs) == 60 and len(set(runs)) == 60
+    assert len(runs) == 120 and len(set(runs)) == 120
     assert got.equals(expected)
     client.wait_for_workers(2, timeout=60)  # the nanny restarted it
     assert victim not in client.run(os.getpid).values()
@@ -235,7 +235,7 @@ def test_killed_worker_loses_and_duplicates_no_row(write_study, fmu_path, tmp_pa
 
 def test_interrupted_study_resumes_without_redoing(write_study, fmu_path, tmp_path):
     d = study(scenario={"case": 2, "stop_time": 0.2, "step": 1e-3},
-              design={"kind": "lhs", "samples": 40, "seed": 7}, execution={"batch_size": 1})
+              design={"kind": "lhs", "samples": 200, "seed": 7}, execution={"batch_size": 1})
     path = write_study(d)
     out = tmp_path / "interrupted"
     proc = subprocess.Popen([sys.executable, str(ROOT / "scripts" / "study.py"), str(path), "--serial",
@@ -247,11 +247,11 @@ def test_interrupted_study_resumes_without_redoing(write_study, fmu_path, tmp_pa
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     before = {p.name: p.stat().st_mtime_ns for p in out.glob("part-*.parquet")}
-    assert 5 <= len(before) < 40, f"{len(before)} batches done at the interruption"
+    assert 5 <= len(before) < 200, f"{len(before)} batches done at the interruption"
     prep = execute.prepare(path, fmu_path)
     execute.run_serial(prep, out, progress=False)
     after = {p.name: p.stat().st_mtime_ns for p in out.glob("part-*.parquet")}
-    assert len(after) == 40
+    assert len(after) == 200
     assert all(after[name] == t for name, t in before.items()), "a finished batch was run again"
     expected = serial_table(write_study, fmu_path, tmp_path, d, "reference")
     assert read_results(out).equals(expected)
