@@ -3,26 +3,32 @@
 //!
 //! ```text
 //! cargo run -p fmu-pack --release -- [--out PATH] [--profile NAME] [--no-build]
+//!                                    [--platforms host|all|LIST]
 //! ```
 //!
 //! Runs `cargo build --release -p ankle-fmu --lib` (`--profile NAME` for
 //! another profile; `$CARGO` when set, else `cargo`), then writes
 //! `target/fmu/ankle.fmu` (or `--out PATH`) with `modelDescription.xml`,
 //! `binaries/linux64/ankle.so` and `documentation/index.html` (the
-//! workspace's `README.md` rendered to HTML).
+//! workspace's `README.md` rendered to HTML). `--platforms all` (or a list
+//! such as `linux64,win64`) builds and packs each platform of
+//! [`platforms::ALL`] instead, with the cross toolchain `scripts/setup`
+//! installs for it.
 
 mod pack;
+mod platforms;
 
 use std::env;
 use std::ffi::OsString;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 
 use pack::{PackError, Result};
+use platforms::{Platform, Tools};
 
 const USAGE: &str = "\
-usage: fmu-pack [--out PATH] [--profile NAME] [--no-build]
+usage: fmu-pack [--out PATH] [--profile NAME] [--no-build] [--platforms host|all|LIST]
 
 Builds the ankle-fmu library (cargo build -p ankle-fmu --lib) and writes the
 FMI 2.0 Co-Simulation FMU.
@@ -31,6 +37,10 @@ options:
   --out PATH       where to write the FMU (default: <target dir>/fmu/ankle.fmu)
   --profile NAME   cargo profile to build the library with (default: release)
   --no-build       do not run cargo; pack the library that is already built
+  --platforms P    host (default: Linux x86_64 against this machine's glibc),
+                   all, or a comma-separated list of linux64 (glibc 2.17),
+                   aarch64-linux (glibc 2.17), win64 (needs scripts/setup with
+                   ANKLE_SETUP_CROSS=1)
   -h, --help       print this help
 ";
 
@@ -38,6 +48,7 @@ struct Args {
     out: Option<PathBuf>,
     profile: String,
     build: bool,
+    platforms: Vec<Platform>,
 }
 
 fn parse_args(args: impl IntoIterator<Item = OsString>) -> Result<Option<Args>> {
@@ -45,6 +56,7 @@ fn parse_args(args: impl IntoIterator<Item = OsString>) -> Result<Option<Args>> 
         out: None,
         profile: "release".to_string(),
         build: true,
+        platforms: vec![platforms::HOST],
     };
     let mut args = args.into_iter();
     while let Some(arg) = args.next() {
@@ -76,6 +88,12 @@ fn parse_args(args: impl IntoIterator<Item = OsString>) -> Result<Option<Args>> 
                 parsed.profile = p;
             }
             "--no-build" => parsed.build = false,
+            "--platforms" => {
+                let p = value("--platforms")?
+                    .into_string()
+                    .map_err(|p| PackError(format!("--platforms is not UTF-8: {p:?}")))?;
+                parsed.platforms = platforms::parse(&p)?;
+            }
             _ => return Err(PackError(format!("unknown argument {arg:?}\n\n{USAGE}"))),
         }
     }
@@ -118,10 +136,14 @@ fn profile_dir(profile: &str) -> &str {
     }
 }
 
-fn build_library(root: &Path, target: &Path, profile: &str) -> Result<()> {
-    let cargo = env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let mut cmd = Command::new(&cargo);
-    cmd.arg("build");
+fn build_library(
+    root: &Path,
+    target: &Path,
+    profile: &str,
+    platform: &Platform,
+    tools: &Tools,
+) -> Result<()> {
+    let mut cmd = platform.command(tools);
     if profile == "release" {
         cmd.arg("--release");
     } else {
@@ -130,25 +152,29 @@ fn build_library(root: &Path, target: &Path, profile: &str) -> Result<()> {
     cmd.args(["-p", "ankle-fmu", "--lib", "--manifest-path"])
         .arg(root.join("Cargo.toml"))
         .current_dir(root)
-        .env("CARGO_TARGET_DIR", target);
+        .env("CARGO_TARGET_DIR", platform.target_dir(target));
+    let program = PathBuf::from(cmd.get_program());
+    let shown: Vec<String> = cmd
+        .get_args()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
     eprintln!(
-        "fmu-pack: running {} build {} -p ankle-fmu --lib",
-        Path::new(&cargo).display(),
-        if profile == "release" {
-            "--release".to_string()
-        } else {
-            format!("--profile {profile}")
-        }
+        "fmu-pack: [{}] running {} {}",
+        platform.folder,
+        program.display(),
+        shown.join(" ")
     );
     let status = cmd.status().map_err(|e| {
         PackError(format!(
-            "cannot run {}: {e} (set CARGO to the cargo binary)",
-            Path::new(&cargo).display()
+            "cannot run {}: {e} (for the cross builds run scripts/setup with \
+             ANKLE_SETUP_CROSS=1; for the host build set CARGO to the cargo binary)",
+            program.display()
         ))
     })?;
     if !status.success() {
         return Err(PackError(format!(
-            "building the ankle-fmu library failed ({status}); see cargo's messages above"
+            "building the ankle-fmu library for {} failed ({status}); see cargo's messages above",
+            platform.folder
         )));
     }
     Ok(())
@@ -157,27 +183,30 @@ fn build_library(root: &Path, target: &Path, profile: &str) -> Result<()> {
 fn run(args: Args) -> Result<PathBuf> {
     if !cfg!(all(target_os = "linux", target_arch = "x86_64")) {
         return Err(PackError(
-            "fmu-pack only packs linux64 binaries; build on Linux x86_64".into(),
+            "fmu-pack builds on Linux x86_64 only (the cross toolchains are Debian's)".into(),
         ));
     }
     let root = workspace_root();
     let target = target_dir(&root)?;
-    if args.build {
-        build_library(&root, &target, &args.profile)?;
-    }
-    let so = target
-        .join(profile_dir(&args.profile))
-        .join(format!("lib{}.so", pack::MODEL_IDENTIFIER));
-    if !so.is_file() {
-        return Err(PackError(format!(
-            "the library {} does not exist{}",
-            so.display(),
-            if args.build {
-                " although cargo build succeeded (is the crate-type cdylib?)"
-            } else {
-                "; build it first or drop --no-build"
-            }
-        )));
+    let tools = Tools::from_env(&root);
+    let mut binaries = Vec::new();
+    for platform in &args.platforms {
+        if args.build {
+            build_library(&root, &target, &args.profile, platform, &tools)?;
+        }
+        let so = platform.built_library(&target, profile_dir(&args.profile));
+        if !so.is_file() {
+            return Err(PackError(format!(
+                "the library {} does not exist{}",
+                so.display(),
+                if args.build {
+                    " although cargo build succeeded (is the crate-type cdylib?)"
+                } else {
+                    "; build it first or drop --no-build"
+                }
+            )));
+        }
+        binaries.push((platform.entry(), so));
     }
     let xml = root.join("modelDescription.xml");
     if !xml.is_file() {
@@ -205,7 +234,7 @@ fn run(args: Args) -> Result<PathBuf> {
             .join("fmu")
             .join(format!("{}.fmu", pack::MODEL_IDENTIFIER))
     });
-    pack::pack(&xml, &so, &html, &out)?;
+    pack::pack(&xml, &binaries, &html, &out)?;
     Ok(fs::canonicalize(&out).unwrap_or(out))
 }
 
@@ -248,6 +277,7 @@ mod tests {
         assert_eq!(a.profile, "release");
         assert!(a.out.is_none());
         assert!(a.build);
+        assert_eq!(a.platforms, [platforms::HOST]);
     }
 
     #[test]
@@ -258,6 +288,9 @@ mod tests {
         assert_eq!(a.out.as_deref(), Some(Path::new("x/a.fmu")));
         assert_eq!(a.profile, "dev");
         assert!(!a.build);
+        let a = args(&["--platforms", "all"]).unwrap().unwrap();
+        assert_eq!(a.platforms.len(), platforms::ALL.len());
+        assert!(args(&["--platforms=win64,nope"]).is_err());
         assert!(args(&["--help"]).unwrap().is_none());
         assert!(args(&["--out"]).is_err());
         assert!(args(&["--bogus"]).is_err());

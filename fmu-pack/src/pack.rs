@@ -12,7 +12,8 @@ use zip::CompressionMethod;
 /// The FMI model identifier: names the shared library inside the FMU.
 pub const MODEL_IDENTIFIER: &str = "ankle";
 
-/// Where the shared library goes inside the archive (FMI 2.0, Linux x86_64).
+/// Where the host's shared library goes inside the archive (FMI 2.0, Linux
+/// x86_64); [`crate::platforms`] names the others.
 pub const BINARY_ENTRY: &str = "binaries/linux64/ankle.so";
 pub const XML_ENTRY: &str = "modelDescription.xml";
 pub const DOC_ENTRY: &str = "documentation/index.html";
@@ -146,20 +147,28 @@ pub fn render_html(markdown: &str) -> String {
     )
 }
 
-/// Writes the FMU archive `out` with exactly three entries: the model
-/// description read from `xml`, the shared library read from `so` (as
-/// [`BINARY_ENTRY`]) and `html` as the documentation page.
+/// Writes the FMU archive `out`: the model description read from `xml`,
+/// each shared library `(entry, file)` of `binaries` read from its file and
+/// stored as its entry (e.g. [`BINARY_ENTRY`]), and `html` as the
+/// documentation page; nothing else.
 ///
 /// The archive is written beside `out` first and renamed into place, so a
 /// failed run never leaves a truncated FMU behind.
-pub fn pack(xml: &Path, so: &Path, html: &str, out: &Path) -> Result<()> {
+pub fn pack(xml: &Path, binaries: &[(String, PathBuf)], html: &str, out: &Path) -> Result<()> {
     let xml_bytes = fs::read(xml).map_err(|e| io_err("cannot read", xml, e))?;
     let xml_text = std::str::from_utf8(&xml_bytes)
         .map_err(|e| PackError(format!("{} is not UTF-8: {e}", xml.display())))?;
     check_model_description(xml_text)?;
-    let so_bytes = fs::read(so).map_err(|e| io_err("cannot read", so, e))?;
-    if so_bytes.is_empty() {
-        return Err(PackError(format!("{} is empty", so.display())));
+    if binaries.is_empty() {
+        return Err(PackError("no shared library to pack".into()));
+    }
+    let mut libs = Vec::with_capacity(binaries.len());
+    for (entry, so) in binaries {
+        let bytes = fs::read(so).map_err(|e| io_err("cannot read", so, e))?;
+        if bytes.is_empty() {
+            return Err(PackError(format!("{} is empty", so.display())));
+        }
+        libs.push((entry.as_str(), bytes));
     }
 
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -169,7 +178,7 @@ pub fn pack(xml: &Path, so: &Path, html: &str, out: &Path) -> Result<()> {
     tmp_name.push(".partial");
     let tmp = PathBuf::from(tmp_name);
 
-    let result = write_zip(&tmp, &xml_bytes, &so_bytes, html.as_bytes())
+    let result = write_zip(&tmp, &xml_bytes, &libs, html.as_bytes())
         .and_then(|()| fs::rename(&tmp, out).map_err(|e| io_err("cannot write", out, e)));
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
@@ -177,7 +186,7 @@ pub fn pack(xml: &Path, so: &Path, html: &str, out: &Path) -> Result<()> {
     result
 }
 
-fn write_zip(path: &Path, xml: &[u8], so: &[u8], html: &[u8]) -> Result<()> {
+fn write_zip(path: &Path, xml: &[u8], libs: &[(&str, Vec<u8>)], html: &[u8]) -> Result<()> {
     let zip_err = |e: zip::result::ZipError| PackError(format!("writing {}: {e}", path.display()));
     let file = File::create(path).map_err(|e| io_err("cannot create", path, e))?;
     let mut zip = zip::ZipWriter::new(file);
@@ -185,11 +194,13 @@ fn write_zip(path: &Path, xml: &[u8], so: &[u8], html: &[u8]) -> Result<()> {
         .compression_method(CompressionMethod::Deflated)
         .unix_permissions(0o644);
     let exe = data.unix_permissions(0o755);
-    for (name, bytes, options) in [
-        (XML_ENTRY, xml, data),
-        (BINARY_ENTRY, so, exe),
-        (DOC_ENTRY, html, data),
-    ] {
+    let entries = std::iter::once((XML_ENTRY, xml, data))
+        .chain(
+            libs.iter()
+                .map(|(name, bytes)| (*name, bytes.as_slice(), exe)),
+        )
+        .chain(std::iter::once((DOC_ENTRY, html, data)));
+    for (name, bytes, options) in entries {
         zip.start_file(name, options).map_err(zip_err)?;
         zip.write_all(bytes)
             .map_err(|e| io_err("cannot write", path, e))?;
@@ -236,7 +247,7 @@ mod tests {
         let out = dir.path().join("nested/dir/ankle.fmu");
         let html = render_html("# Ankle\n\nHello *world*.\n");
 
-        pack(&xml, &so, &html, &out).unwrap();
+        pack(&xml, &[(BINARY_ENTRY.into(), so)], &html, &out).unwrap();
 
         let got = entries(&out);
         let names: Vec<&str> = got.iter().map(|(n, _, _)| n.as_str()).collect();
@@ -249,6 +260,36 @@ mod tests {
     }
 
     #[test]
+    fn pack_stores_every_platform_between_the_xml_and_the_page() {
+        let dir = tempfile::tempdir().unwrap();
+        let xml = dir.path().join("m.xml");
+        fs::write(&xml, XML).unwrap();
+        let libs: Vec<(String, PathBuf)> = ["linux64/ankle.so", "win64/ankle.dll"]
+            .iter()
+            .map(|e| {
+                let file = dir.path().join(e.replace('/', "_"));
+                fs::write(&file, e.as_bytes()).unwrap();
+                (format!("binaries/{e}"), file)
+            })
+            .collect();
+        let out = dir.path().join("ankle.fmu");
+        pack(&xml, &libs, "<p/>", &out).unwrap();
+        let got = entries(&out);
+        let names: Vec<&str> = got.iter().map(|(n, _, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                XML_ENTRY,
+                "binaries/linux64/ankle.so",
+                "binaries/win64/ankle.dll",
+                DOC_ENTRY
+            ]
+        );
+        assert_eq!(got[2].1, b"win64/ankle.dll");
+        assert!(pack(&xml, &[], "", &out).is_err());
+    }
+
+    #[test]
     fn pack_overwrites_an_existing_fmu() {
         let dir = tempfile::tempdir().unwrap();
         let xml = dir.path().join("m.xml");
@@ -256,9 +297,10 @@ mod tests {
         fs::write(&xml, XML).unwrap();
         fs::write(&so, b"first").unwrap();
         let out = dir.path().join("ankle.fmu");
-        pack(&xml, &so, "<p>1</p>", &out).unwrap();
+        let libs = [(BINARY_ENTRY.to_string(), so.clone())];
+        pack(&xml, &libs, "<p>1</p>", &out).unwrap();
         fs::write(&so, b"second").unwrap();
-        pack(&xml, &so, "<p>2</p>", &out).unwrap();
+        pack(&xml, &libs, "<p>2</p>", &out).unwrap();
         let got = entries(&out);
         assert_eq!(got.len(), 3);
         assert_eq!(got[1].1, b"second");
@@ -271,7 +313,8 @@ mod tests {
         let xml = dir.path().join("m.xml");
         fs::write(&xml, XML).unwrap();
         let out = dir.path().join("ankle.fmu");
-        let err = pack(&xml, &dir.path().join("missing.so"), "", &out).unwrap_err();
+        let missing = [(BINARY_ENTRY.to_string(), dir.path().join("missing.so"))];
+        let err = pack(&xml, &missing, "", &out).unwrap_err();
         assert!(err.0.contains("missing.so"), "{err}");
         assert!(!out.exists());
     }
