@@ -151,7 +151,7 @@ fn build_library(
     }
     cmd.args(["-p", "ankle-fmu", "--lib", "--manifest-path"])
         .arg(root.join("Cargo.toml"))
-        .current_dir(root)
+        .current_dir(platform.work_dir(root))
         .env("CARGO_TARGET_DIR", platform.target_dir(target));
     let program = PathBuf::from(cmd.get_program());
     let shown: Vec<String> = cmd

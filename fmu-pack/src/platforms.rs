@@ -129,6 +129,18 @@ impl Platform {
         }
     }
 
+    /// The directory to run the build in. zig names its own header
+    /// directories relative to the current directory when it lies below
+    /// it (as `.venv` lies below the workspace), and those relative names
+    /// then fail in fmi-sys's build script, which runs elsewhere: zig builds
+    /// run from the temporary directory (the manifest path is absolute).
+    pub fn work_dir(&self, root: &Path) -> PathBuf {
+        match self.recipe {
+            Recipe::Zig { .. } => env::temp_dir(),
+            _ => root.to_path_buf(),
+        }
+    }
+
     /// Where cargo puts the library of `profile_dir` (`release`, `debug`, ...).
     pub fn built_library(&self, target: &Path, profile_dir: &str) -> PathBuf {
         let dir = self.target_dir(target);
