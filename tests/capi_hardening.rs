@@ -621,3 +621,28 @@ fn a_step_ending_where_an_input_overflows_is_discarded() {
     f.free_state(s2);
     f.free_state(s);
 }
+
+#[test]
+fn a_start_in_motion_the_balance_cannot_carry_starts_at_rest_with_a_warning() {
+    // 200 rad/s: the fibers' share is far beyond the thesis model's
+    // force-velocity range (MODEL.md 10: fall back to the rest equilibrium).
+    let f = Fmu::new("motion-fallback");
+    assert_eq!(f.set_real("ankle.initialAngularVelocity", 200.0), OK);
+    assert_eq!(f.setup(Some(1e-6), 0.0), OK);
+    assert_eq!(f.enter(), OK);
+    assert_eq!(f.exit(), WARNING);
+    assert!(
+        f.messages()
+            .iter()
+            .any(|m| m.text.contains("cannot carry") && m.text.contains("starts at rest")),
+        "{:?}",
+        f.messages()
+    );
+    let rest = Fmu::new("motion-fallback-rest");
+    rest.init(1e-6);
+    let fell_back = MUSCLES.iter().any(|m| {
+        let name = format!("{m}.fiberLength");
+        f.get_real(&name) == rest.get_real(&name)
+    });
+    assert!(fell_back, "no fiber started at its rest length");
+}
