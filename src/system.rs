@@ -238,6 +238,36 @@ pub struct AnkleSystem {
     /// not serialized.
     #[serde(skip)]
     muscles: Vec<AnyMuscle>,
+    /// The musculotendon switching functions of the last Jacobian pass and
+    /// the state it was at: the event indicators at the same state reuse
+    /// them (they depend on the state only). Scratch, not state.
+    #[serde(skip)]
+    switch_cache: SwitchCache,
+}
+
+/// See `AnkleSystem::switch_cache`. Compares equal to any other: it is a
+/// by-product of evaluations, not part of what a system is.
+#[derive(Clone, Debug, Default)]
+struct SwitchCache {
+    y: Vec<f64>,
+    switches: Vec<[f64; MTU_SWITCHES]>,
+}
+
+impl SwitchCache {
+    /// Empty, with room for `p`'s state and muscles.
+    fn sized(p: &ModelParams) -> Self {
+        let n = p.muscles.len();
+        SwitchCache {
+            y: Vec::with_capacity(2 + 2 * n),
+            switches: vec![[1.0; MTU_SWITCHES]; n],
+        }
+    }
+}
+
+impl PartialEq for SwitchCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl AnkleSystem {
@@ -251,6 +281,7 @@ impl AnkleSystem {
             },
             jacobian: ArrowJacobian::new(n),
             muscles: AnyMuscle::all(&params),
+            switch_cache: SwitchCache::sized(&params),
             params,
         }
     }
@@ -259,6 +290,7 @@ impl AnkleSystem {
     /// them (the simulation does at initialization and after deserializing).
     pub fn refresh_derived(&mut self) {
         self.muscles = AnyMuscle::all(&self.params);
+        self.switch_cache = SwitchCache::sized(&self.params);
     }
 
     /// Whether the per-muscle sizes agree.
@@ -382,8 +414,12 @@ impl AnkleSystem {
                 zi.fill(1.0);
                 continue;
             }
-            let s = self.muscle_state(i, y);
-            zi[..MTU_SWITCHES].copy_from_slice(&s.switches);
+            let cache = &self.switch_cache;
+            zi[..MTU_SWITCHES].copy_from_slice(&if cache.y == y {
+                cache.switches[i]
+            } else {
+                self.muscle_state(i, y).switches
+            });
         }
         self.activation_indicators(t, y, z);
     }
@@ -437,6 +473,7 @@ impl AnkleSystem {
         let mut moment = 0.0;
         let mut dm_dtheta = 0.0;
         let mut dm_domega = 0.0;
+        self.switch_cache.y.clear();
         for i in 0..self.params.muscles.len() {
             let (ia, il) = (activation_index(i), fiber_length_index(i));
             if !self.params.muscles[i].enabled {
@@ -457,6 +494,7 @@ impl AnkleSystem {
                 seed(y[THETA], ANGLE),
                 seed(y[OMEGA], ANGULAR_VELOCITY),
             );
+            self.switch_cache.switches[i] = s.switches;
             let moment_i = s.moment;
             let rate_lm = if self.fiber_length_is_state(i) {
                 s.fiber_velocity
@@ -495,6 +533,8 @@ impl AnkleSystem {
             dm_dtheta += dm[ANGLE];
             dm_domega += dm[ANGULAR_VELOCITY];
         }
+        // Sized in `refresh_derived`: no allocation here.
+        self.switch_cache.y.extend_from_slice(y);
         self.jacobian.set_joint(Matrix2::new(
             0.0,
             1.0,
@@ -580,10 +620,6 @@ impl StiffSystem for AnkleSystem {
 
     fn event_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
         self.indicators(t, y, z)
-    }
-
-    fn refresh_event_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
-        self.activation_indicators(t, y, z)
     }
 
     fn accepted(&mut self, _t: f64, y: &[f64]) {

@@ -61,14 +61,10 @@ pub trait StiffSystem {
     fn event_count(&self) -> usize {
         0
     }
-    /// The event indicators at (t, y) into `z` (length `event_count`).
+    /// The event indicators at (t, y) into `z` (length `event_count`). The
+    /// solver asks for them at each step's start right after
+    /// `rhs_and_jacobian` there, so a system may reuse that evaluation.
     fn event_indicators(&self, _t: f64, _y: &[f64], _z: &mut [f64]) {}
-    /// `z` holds the indicators at (t, y) as they were before the inputs
-    /// may have changed (a new call of the integrator from where the last
-    /// one ended): brings them up to date. Default: evaluates them all.
-    fn refresh_event_indicators(&self, t: f64, y: &[f64], z: &mut [f64]) {
-        self.event_indicators(t, y, z)
-    }
     /// Called once per accepted step with the solution there: what the
     /// system wants to observe of its solution (guards that act, ranges
     /// left) belongs here, not in `rhs`, which also sees trial stages and

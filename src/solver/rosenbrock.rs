@@ -505,11 +505,6 @@ pub struct Rosenbrock {
     z_hi: Vec<f64>,
     #[serde(skip)]
     z_try: Vec<f64>,
-    /// The time `z0` belongs to when the last call ended there, with `y_new`
-    /// holding its state: the next call starting from that point refreshes
-    /// only what depends on the inputs ([`StiffSystem::refresh_event_indicators`]).
-    #[serde(skip)]
-    z0_at: Option<f64>,
     /// Step-size brackets narrowed to an event, cumulative.
     #[serde(skip)]
     events_located: u64,
@@ -549,7 +544,6 @@ impl Rosenbrock {
             z_lo: Vec::new(),
             z_hi: Vec::new(),
             z_try: Vec::new(),
-            z0_at: None,
             events_located: 0,
             recent_events: [(0.0, 0); RECENT_EVENTS],
         }
@@ -667,15 +661,10 @@ impl Rosenbrock {
         let mut jac_valid = true;
         let events = self.settings.fixed_step.is_none() && sys.event_count() > 0;
         if events {
+            // After f and J at (t, y): a system may reuse that evaluation.
             self.reserve_events(sys.event_count());
-            if self.z0_at == Some(t) && y == &self.y_new[..] {
-                // Where the last call ended: only the inputs may have changed.
-                sys.refresh_event_indicators(t, y, &mut self.z0);
-            } else {
-                sys.event_indicators(t, y, &mut self.z0);
-            }
+            sys.event_indicators(t, y, &mut self.z0);
         }
-        self.z0_at = None;
 
         let fixed = self.settings.fixed_step;
         let mut h = match (fixed, self.h_next) {
@@ -725,12 +714,33 @@ impl Rosenbrock {
 
             let (mut h_step, mut t_new, mut last) = (h_step, t_new, last);
             let mut at_event = false;
+            // Whether fu, dfdt and the system's J belong to (t_new, y_new).
+            let mut jac_at_new = false;
             if err <= 1.0 && events {
-                if let Some(h_event) = self.locate_event(sys, t, h_step, y) {
-                    // The step ends just past the first switch; y_new is there.
-                    h_step = h_event;
+                // f and J at the end first (the next step needs them), then
+                // the indicators there, which a system may take from that
+                // evaluation.
+                if !last {
+                    sys.rhs_and_jacobian(t_new, &self.y_new, &mut self.fu, &mut self.dfdt);
+                    self.stats.jacobian_evals += 1;
+                    jac_at_new = true;
+                }
+                // A non-finite f at the end is rejected below, events or not.
+                if !jac_at_new || all_finite(&self.fu) {
+                    sys.event_indicators(t_new, &self.y_new, &mut self.z_hi);
+                }
+                if (!jac_at_new || all_finite(&self.fu)) && Self::crossed(&self.z0, &self.z_hi) {
+                    if jac_at_new {
+                        // The trial steps need f and J at the step's start.
+                        sys.rhs_and_jacobian(t, y, &mut self.f0, &mut self.dfdt);
+                        self.stats.jacobian_evals += 1;
+                        jac_at_new = false;
+                    }
+                    // The step ends just past the first switch; y_new and
+                    // z_hi are there.
+                    h_step = self.locate_event(sys, t, h_step, y);
                     at_event = true;
-                    t_new = t + h_event;
+                    t_new = t + h_step;
                     last = t_new >= t_end;
                     if last {
                         t_new = t_end;
@@ -743,8 +753,10 @@ impl Rosenbrock {
                     // non-finite f there means the step left the domain:
                     // reject (J and f_t now belong to the new point, so they
                     // are evaluated again at (t, y)).
-                    sys.rhs_and_jacobian(t_new, &self.y_new, &mut self.fu, &mut self.dfdt);
-                    self.stats.jacobian_evals += 1;
+                    if !jac_at_new {
+                        sys.rhs_and_jacobian(t_new, &self.y_new, &mut self.fu, &mut self.dfdt);
+                        self.stats.jacobian_evals += 1;
+                    }
                     if !all_finite(&self.fu) {
                         self.stats.rejected += 1;
                         rejected_last = true;
@@ -757,10 +769,14 @@ impl Rosenbrock {
                         continue;
                     }
                     core::mem::swap(&mut self.f0, &mut self.fu);
-                }
-                if events {
-                    // The indicators at the step's end start the next step.
-                    sys.event_indicators(t_new, &self.y_new, &mut self.z0);
+                    if at_event {
+                        // Afresh: locating scaled the bracket's values.
+                        sys.event_indicators(t_new, &self.y_new, &mut self.z0);
+                    } else if events {
+                        // The indicators at the step's end start the next
+                        // step (the next call evaluates its own).
+                        std::mem::swap(&mut self.z0, &mut self.z_hi);
+                    }
                 }
                 y.copy_from_slice(&self.y_new);
                 t = t_new;
@@ -777,9 +793,6 @@ impl Rosenbrock {
                 };
                 rejected_last = false;
                 if last {
-                    if events {
-                        self.z0_at = Some(t);
-                    }
                     // Keep the un-shortened proposal unless the controller
                     // asks for more.
                     self.h_next = Some(if h_step < h { h.max(h_cand) } else { h_cand });
@@ -835,11 +848,11 @@ impl Rosenbrock {
         z0.iter().zip(z).any(|(a, b)| (*a > 0.0) != (*b > 0.0))
     }
 
-    /// After an accepted step of size `h` from (t, y) with its candidate in
-    /// `y_new`: if an event indicator changed sign over the step, the size
-    /// of a step from (t, y) that ends just past the first sign change
-    /// (within [`EVENT_TIME_TOLERANCE`]), with that step's end left in
-    /// `y_new`; None if no indicator changed sign.
+    /// After an accepted step of size `h` from (t, y) over which an event
+    /// indicator changed sign (`z0` at the start, `z_hi` at the end, `f0`
+    /// and J at the start): the size of a step from (t, y) that ends just
+    /// past the first sign change (within [`EVENT_TIME_TOLERANCE`]), with
+    /// that step's end left in `y_new` and its indicators in `z_hi`.
     ///
     /// The crossing is bracketed between a step that crosses nothing and one
     /// that crosses, and the bracket is narrowed by the secant through the
@@ -847,17 +860,7 @@ impl Rosenbrock {
     /// interpolants) with the Illinois modification (regula falsi that
     /// converges from both sides). Each trial is a full step of the method from (t, y), reusing
     /// f and J there, so the located end is as accurate as any step.
-    fn locate_event(
-        &mut self,
-        sys: &mut impl StiffSystem,
-        t: f64,
-        h: f64,
-        y: &[f64],
-    ) -> Option<f64> {
-        sys.event_indicators(t + h, &self.y_new, &mut self.z_hi);
-        if !Self::crossed(&self.z0, &self.z_hi) {
-            return None;
-        }
+    fn locate_event(&mut self, sys: &mut impl StiffSystem, t: f64, h: f64, y: &[f64]) -> f64 {
         let (mut lo, mut hi) = (0.0, h);
         self.z_lo.copy_from_slice(&self.z0);
         let tol = EVENT_TIME_TOLERANCE * (1.0 + t.abs());
@@ -909,7 +912,7 @@ impl Rosenbrock {
             .unwrap_or(0);
         self.recent_events[self.events_located as usize % RECENT_EVENTS] = (t + hi, index);
         self.events_located += 1;
-        Some(hi)
+        hi
     }
 
     /// One step attempt of size `h` from (t, y) (see [`Rosenbrock::step`]).
