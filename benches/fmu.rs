@@ -14,7 +14,7 @@
 //! inside: the numbers are bit-identical to the FMU's.
 
 use ankle::fmi2::*;
-use ankle::params::ModelParams;
+use ankle::model::params::ModelParams;
 use ankle::simulation::Simulation;
 use ankle::solver::StiffSystem;
 use ankle::variables::{by_name, Causality, GUID, VARIABLES};

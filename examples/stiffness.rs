@@ -5,7 +5,7 @@
 //!
 //!     cargo run --release --example stiffness
 
-use ankle::params::ModelParams;
+use ankle::model::params::ModelParams;
 use ankle::simulation::Simulation;
 use ankle::solver::StiffSystem;
 

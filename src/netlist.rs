@@ -22,18 +22,18 @@
 //! - PWL voltage sources `Vu_<key>` for the excitations.
 //!
 //! ngspice starts a transient with `uic` from the capacitors' `IC=` values
-//! (the states of [`crate::init::initial_state`]) and every other node at 0
+//! (the states of [`crate::model::init::initial_state`]) and every other node at 0
 //! volts, so every expression is written to stay inside its domain for any
 //! node values (the arguments of `sqrt`, `ln` and divisions are bounded with
 //! `max`/`min`); away from such start-up iterates those bounds never act.
 
-use crate::geometry::AngleRange;
-use crate::init::initial_state;
-use crate::muscle::{force_velocity_at_rest, FiberGeometry};
-use crate::params::{ControlMode, ModelParams, MuscleParams};
-use crate::pennation::MAX_PENNATION;
-use crate::system::{activation_index, fiber_length_index, OMEGA, THETA};
-use crate::tendon::TOE_STRAIN;
+use crate::model::geometry::AngleRange;
+use crate::model::init::initial_state;
+use crate::model::muscle::{force_velocity_at_rest, FiberGeometry};
+use crate::model::params::{ControlMode, ModelParams, MuscleParams};
+use crate::model::pennation::MAX_PENNATION;
+use crate::model::system::{activation_index, fiber_length_index, OMEGA, THETA};
+use crate::model::tendon::TOE_STRAIN;
 use std::fmt::Write as _;
 
 /// A piecewise-linear signal as fmpy reads an input file: linear between

@@ -202,7 +202,7 @@ fn model_exchange_state_machine_and_refusals() {
 
 /// The crate's simulation of case 2, initialized as [`me_instance`] is.
 fn case2_simulation() -> Simulation {
-    let mut sim = Simulation::new(ankle::params::ModelParams::default());
+    let mut sim = Simulation::new(ankle::model::params::ModelParams::default());
     for (i, u) in [0.02, 0.02, 0.02, 1.0].iter().enumerate() {
         sim.set_excitation(i, *u);
     }

@@ -3,10 +3,10 @@
 //! and the non-autonomous right-hand side they make (df/dt).
 
 mod common;
-use ankle::init::initial_state;
-use ankle::params::{JointMode, ModelParams, MuscleModel};
+use ankle::model::init::initial_state;
+use ankle::model::params::{JointMode, ModelParams, MuscleModel};
+use ankle::model::system::{activation_index, fiber_length_index, AnkleSystem, OMEGA, THETA};
 use ankle::solver::StiffSystem;
-use ankle::system::{activation_index, fiber_length_index, AnkleSystem, OMEGA, THETA};
 use common::*;
 use fmi_sys::fmi2::fmi2Status;
 

@@ -2,15 +2,15 @@
 //! equations (not from the code), and their derivatives against finite
 //! differences.
 
-use ankle::activation::{activation_rate, steady_state_activation};
-use ankle::fiber::{
+use ankle::model::activation::{activation_rate, steady_state_activation};
+use ankle::model::fiber::{
     active_force_length, force_velocity, force_velocity_inverse, gunther_force,
     passive_force_length, GuntherParams,
 };
-use ankle::geometry::{AngleRange, PathPolynomial};
-use ankle::params::{gait2392_ankle_muscles, thesis_foot_inertia, MuscleConstants};
-use ankle::pennation::{cos_pennation, min_fiber_length, thickness};
-use ankle::tendon::{force_strain, strain_at_force, TOE_STRAIN};
+use ankle::model::geometry::{AngleRange, PathPolynomial};
+use ankle::model::params::{gait2392_ankle_muscles, thesis_foot_inertia, MuscleConstants};
+use ankle::model::pennation::{cos_pennation, min_fiber_length, thickness};
+use ankle::model::tendon::{force_strain, strain_at_force, TOE_STRAIN};
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol
@@ -148,7 +148,7 @@ fn pennation_constant_thickness() {
     // At LMmin the angle is 89 degrees.
     let lmin = min_fiber_length(h);
     // The written-out constants are sin and cos of 89 degrees.
-    use ankle::pennation::{COS_MAX_PENNATION, MAX_PENNATION, SIN_MAX_PENNATION};
+    use ankle::model::pennation::{COS_MAX_PENNATION, MAX_PENNATION, SIN_MAX_PENNATION};
     assert_eq!(SIN_MAX_PENNATION, MAX_PENNATION.sin());
     assert_eq!(COS_MAX_PENNATION, MAX_PENNATION.cos());
     assert!(close(

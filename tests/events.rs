@@ -4,7 +4,7 @@
 //! angle leaves the fitted range), at 0.1, 1 and 10 ms communication steps;
 //! and the located switch times agree between step sizes.
 
-use ankle::params::ModelParams;
+use ankle::model::params::ModelParams;
 use ankle::simulation::Simulation;
 
 /// Case 1 (MODEL.md 11): the soleus alone, u = 0.01 before 0.05 s, then 1.
@@ -86,7 +86,7 @@ fn switches(h: f64, tol: f64) -> Vec<(f64, usize)> {
 }
 
 /// Indicator 0: the angle at the lower end of the fitted range; 2 + 6:
-/// the soleus's LMmin rest (MODEL.md 6; [`ankle::mtu::MTU_SWITCHES`]).
+/// the soleus's LMmin rest (MODEL.md 6; [`ankle::model::mtu::MTU_SWITCHES`]).
 const ANGLE_RANGE_MIN: usize = 0;
 const SOLEUS_REST: usize = 2 + 6;
 

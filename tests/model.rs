@@ -1,13 +1,13 @@
 //! The assembled model: Jacobian, the arrow solver, the geometric identity,
 //! initialization, and the XML's start values.
 
-use ankle::access::Value;
-use ankle::init::{equilibrium_fiber_length, equilibrium_residual, initial_state};
-use ankle::muscle::FiberGeometry;
-use ankle::params::{ControlMode, FiberInit, ModelParams, MuscleModel};
+use ankle::fmu::access::Value;
+use ankle::model::init::{equilibrium_fiber_length, equilibrium_residual, initial_state};
+use ankle::model::muscle::FiberGeometry;
+use ankle::model::params::{ControlMode, FiberInit, ModelParams, MuscleModel};
+use ankle::model::system::{activation_index, fiber_length_index, AnkleSystem, OMEGA, THETA};
 use ankle::simulation::Simulation;
 use ankle::solver::StiffSystem;
-use ankle::system::{activation_index, fiber_length_index, AnkleSystem, OMEGA, THETA};
 use ankle::variables::{Causality, VARIABLES};
 
 fn system(mode: ControlMode, u: [f64; 4]) -> (AnkleSystem, Vec<f64>) {
@@ -196,7 +196,7 @@ fn equilibrium_takes_the_longest_root() {
             p.constants.width,
             lmt,
             a,
-            ankle::muscle::force_velocity_at_rest(),
+            ankle::model::muscle::force_velocity_at_rest(),
         );
         let geo = FiberGeometry::of(m);
         let along = lmt - m.tendon_slack_length;
@@ -211,7 +211,7 @@ fn equilibrium_takes_the_longest_root() {
                     p.constants.width,
                     lmt,
                     a,
-                    ankle::muscle::force_velocity_at_rest(),
+                    ankle::model::muscle::force_velocity_at_rest(),
                     x
                 ) < 0.0,
                 "{} at {x}",
@@ -283,7 +283,7 @@ fn fiber_length_mode_force_is_continuous_at_the_shortest_fiber() {
     let k = &p.constants;
     let geo = FiberGeometry::of(m);
     let f = |theta: f64| {
-        ankle::muscle::fiber_length_controlled(m, &geo, k, &p.angle_range, 0.5, theta, 0.0)
+        ankle::model::muscle::fiber_length_controlled(m, &geo, k, &p.angle_range, 0.5, theta, 0.0)
             .tendon_force
     };
     let (a, b) = (f(lo - 1e-9), f(hi + 1e-9));
@@ -321,9 +321,9 @@ fn xml_start_values_are_the_rust_defaults() {
 /// fiber starts at rest.
 #[test]
 fn a_start_in_motion_shares_the_velocity_between_tendon_and_fiber() {
-    use ankle::fiber::{active_force_length, force_velocity, passive_force_length};
-    use ankle::pennation::cos_pennation;
-    use ankle::tendon::force_strain;
+    use ankle::model::fiber::{active_force_length, force_velocity, passive_force_length};
+    use ankle::model::pennation::cos_pennation;
+    use ankle::model::tendon::force_strain;
     for (theta0, omega0) in [(0.0, 2.0), (0.3, -2.0), (-0.25, 4.0), (0.1, 0.0)] {
         let p = ModelParams {
             initial_angle: theta0,

@@ -3,13 +3,13 @@
 //! discontinuities become ramps with the step's integral, and, where ngspice
 //! is installed, the deck simulates to the Rust model's trajectory.
 
-use ankle::init::initial_state;
+use ankle::model::init::initial_state;
+use ankle::model::params::ControlMode;
+use ankle::model::system::{activation_index, fiber_length_index, THETA};
 use ankle::netlist::{
     data_columns, num, read_inputs_csv, thesis_case, write_deck, DeckOptions, InputSignals, Signal,
 };
-use ankle::params::ControlMode;
 use ankle::simulation::Simulation;
-use ankle::system::{activation_index, fiber_length_index, THETA};
 use std::path::Path;
 use std::process::Command;
 

@@ -1,6 +1,6 @@
 //! The thesis's reference scenarios (MODEL.md 11) on the Rust model directly.
 
-use ankle::params::{ControlMode, ModelParams};
+use ankle::model::params::{ControlMode, ModelParams};
 use ankle::simulation::Simulation;
 
 /// Runs 0..0.2 s with communication step `dt`; `u(t)` gives the excitations
@@ -10,7 +10,7 @@ fn run(
     dt: f64,
     rtol: f64,
     u: impl Fn(f64) -> [f64; 4],
-) -> Vec<(f64, ankle::outputs::Outputs)> {
+) -> Vec<(f64, ankle::model::outputs::Outputs)> {
     let mut sim = Simulation::new(params);
     sim.set_tolerance(rtol);
     for (i, x) in u(0.0).iter().enumerate() {
@@ -101,7 +101,7 @@ fn case1_plantarflexes_both_modes() {
 
 #[test]
 fn thelen2003_model_runs_both_cases() {
-    use ankle::params::MuscleModel;
+    use ankle::model::params::MuscleModel;
     let mut p2 = ModelParams {
         muscle_model: MuscleModel::Thelen2003,
         ..ModelParams::default()

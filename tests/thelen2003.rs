@@ -1,4 +1,4 @@
-//! OpenSim 4.6's Thelen2003Muscle (src/thelen2003.rs): its curves against
+//! OpenSim 4.6's Thelen2003Muscle (src/model/thelen2003.rs): its curves against
 //! values worked out by hand, its Jacobian against finite differences, and
 //! the two reference cases (MODEL.md 11) against OpenSim 4.6 itself.
 //!
@@ -14,11 +14,13 @@
 //! DIR/rust_case{1,2}.csv and DIR/differences.md (the table that
 //! docs/validation.md shows; `tests/validation/plot_validation.py` runs it).
 
-use ankle::geometry::AngleRange;
-use ankle::params::{gait2392_ankle_muscles, thesis_foot_inertia, ModelParams, MuscleParams};
-use ankle::scalar::{direction, gradient, seed, MuscleDual};
+use ankle::model::geometry::AngleRange;
+use ankle::model::params::{
+    gait2392_ankle_muscles, thesis_foot_inertia, ModelParams, MuscleParams,
+};
+use ankle::model::scalar::{direction, gradient, seed, MuscleDual};
+use ankle::model::thelen2003::{self as th, ThelenParams};
 use ankle::solver::{DenseJacobian, Rosenbrock, Settings, StiffSystem};
-use ankle::thelen2003::{self as th, ThelenParams};
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * (1.0 + b.abs())
@@ -591,12 +593,12 @@ fn reference_cases_match_opensim_4_6() {
 // The thesis model against OpenSim, difference by difference
 // ---------------------------------------------------------------------------
 
-use ankle::params::MuscleConstants;
-use ankle::scalar::Scalar;
+use ankle::model::params::MuscleConstants;
+use ankle::model::scalar::Scalar;
 
 /// Which parts of the OpenSim Thelen2003 muscle are replaced by the thesis
 /// model's (MODEL.md 4 to 7). All false: OpenSim's muscle; all true: the
-/// thesis model of src/muscle.rs and src/activation.rs.
+/// thesis model of src/model/muscle.rs and src/model/activation.rs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Swap {
     /// Active force-length: Günther's parabola (width 0.6) for Thelen's Gaussian.
@@ -637,7 +639,7 @@ fn mixed_muscle<S: Scalar>(
     lm: S,
     theta: S,
 ) -> (S, S, S, S) {
-    use ankle::scalar::c;
+    use ankle::model::scalar::c;
     let f0 = m.max_isometric_force;
     let l0 = m.optimal_fiber_length;
     let lts = m.tendon_slack_length;
@@ -645,11 +647,11 @@ fn mixed_muscle<S: Scalar>(
     let r = -slope;
     // Pennation and the fiber length the forces are computed at.
     let (lmc, cos_a, lmin) = if sw.pennation {
-        let h = ankle::pennation::thickness(l0, m.optimal_pennation_angle);
+        let h = ankle::model::pennation::thickness(l0, m.optimal_pennation_angle);
         (
             lm,
-            ankle::pennation::cos_pennation(lm, h),
-            ankle::pennation::min_fiber_length(h),
+            ankle::model::pennation::cos_pennation(lm, h),
+            ankle::model::pennation::min_fiber_length(h),
         )
     } else {
         let pen = th::Pennation::of(m, p);
@@ -658,19 +660,19 @@ fn mixed_muscle<S: Scalar>(
     };
     let l = lmc / l0;
     let fl = if sw.fl {
-        ankle::fiber::active_force_length(l, k.width)
+        ankle::model::fiber::active_force_length(l, k.width)
     } else {
         th::active_force_length(l, p)
     };
     let fpe = if sw.passive {
-        ankle::fiber::passive_force_length(l)
+        ankle::model::fiber::passive_force_length(l)
     } else {
         th::passive_force_length(l, p)
     };
     let lt = lmt - lmc * cos_a;
     let eps = lt / lts - 1.0;
     let ft = if sw.tendon {
-        ankle::tendon::force_strain(eps)
+        ankle::model::tendon::force_strain(eps)
     } else {
         th::tendon_force_strain(eps, p)
     } * f0;
@@ -695,7 +697,7 @@ fn mixed_muscle<S: Scalar>(
         } else {
             f
         };
-        ankle::fiber::force_velocity_inverse(f, k.vmax * l0)
+        ankle::model::fiber::force_velocity_inverse(f, k.vmax * l0)
     } else {
         th::fiber_velocity_normalized(aa, fl, afalfv, p).0 * (p.max_contraction_velocity * l0)
     };
@@ -714,7 +716,7 @@ fn mixed_activation_rate<S: Scalar>(
     k: &MuscleConstants,
 ) -> S {
     if sw.activation {
-        ankle::activation::activation_rate(S::from(u), a, k.t_act, k.beta)
+        ankle::model::activation::activation_rate(S::from(u), a, k.t_act, k.beta)
     } else {
         th::activation_rate(S::from(u), a, p)
     }
@@ -731,13 +733,13 @@ fn mixed_equilibrium(
     a: f64,
 ) -> f64 {
     let fv_rest = if sw.fv {
-        ankle::muscle::force_velocity_at_rest()
+        ankle::model::muscle::force_velocity_at_rest()
     } else {
         1.0
     };
     let r = range();
     let lmin = if sw.pennation {
-        ankle::pennation::min_fiber_length(ankle::pennation::thickness(
+        ankle::model::pennation::min_fiber_length(ankle::model::pennation::thickness(
             m.optimal_fiber_length,
             m.optimal_pennation_angle,
         ))
@@ -755,19 +757,19 @@ fn mixed_equilibrium(
         let (_, ft, _, _) = mixed_muscle(m, p, k, &r, sw, aa, lm, 0.0);
         let l0 = m.optimal_fiber_length;
         let (cos_a, l) = if sw.pennation {
-            let h = ankle::pennation::thickness(l0, m.optimal_pennation_angle);
-            (ankle::pennation::cos_pennation(lm, h), lm / l0)
+            let h = ankle::model::pennation::thickness(l0, m.optimal_pennation_angle);
+            (ankle::model::pennation::cos_pennation(lm, h), lm / l0)
         } else {
             let pen = th::Pennation::of(m, p);
             (pen.angle(lm).cos(), lm / l0)
         };
         let fl = if sw.fl {
-            ankle::fiber::active_force_length(l, k.width)
+            ankle::model::fiber::active_force_length(l, k.width)
         } else {
             th::active_force_length(l, p)
         };
         let fpe = if sw.passive {
-            ankle::fiber::passive_force_length(l)
+            ankle::model::fiber::passive_force_length(l)
         } else {
             th::passive_force_length(l, p)
         };
@@ -879,7 +881,7 @@ fn simulate_mixed(case: u32, sw: Swap, rtol: f64) -> Vec<Row> {
     for i in 0..keys.len() {
         let u0 = excitation(case, keys[i], 0.0);
         let a0 = if sw.activation {
-            ankle::activation::steady_state_activation(u0, sys.k.beta)
+            ankle::model::activation::steady_state_activation(u0, sys.k.beta)
         } else {
             th::steady_state_activation(u0, &sys.base.p)
         };
@@ -987,9 +989,9 @@ fn mixed_muscle_reproduces_both_models() {
             );
             assert!(close(ft, o.tendon_force, 1e-14));
             assert!(close(mo, o.moment, 1e-14));
-            let s = ankle::muscle::musculotendon(
+            let s = ankle::model::muscle::musculotendon(
                 &m,
-                &ankle::muscle::FiberGeometry::of(&m),
+                &ankle::model::muscle::FiberGeometry::of(&m),
                 &k,
                 &r,
                 a,

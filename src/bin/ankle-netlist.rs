@@ -8,9 +8,9 @@
 //! (`--set soleus.maxIsometricForce=3000`, `--set controlMode=2`), so the deck
 //! is the model the FMU would run with those start values.
 
-use ankle::access::Value;
+use ankle::fmu::access::Value;
+use ankle::model::params::{ControlMode, ModelParams};
 use ankle::netlist::{read_inputs_csv, thesis_case, write_deck, DeckOptions};
-use ankle::params::{ControlMode, ModelParams};
 use ankle::simulation::Simulation;
 use ankle::variables::{by_name, VarType};
 use std::process::ExitCode;

@@ -4,11 +4,11 @@
 //! side is [`CoSimulation`].
 
 use super::logger::Category;
-use super::model::{CoSimulation, FmuModel, StepFailure};
 use super::state::State;
 use super::{
     refuse, slice, slice_mut, variable, with_instance, Model, DISCARD, ERROR, OK, WARNING,
 };
+use crate::fmu::interface::{CoSimulation, FmuModel, StepFailure};
 use crate::variables::{Causality, VarType};
 use fmi_sys::fmi2::*;
 

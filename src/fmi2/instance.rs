@@ -2,8 +2,8 @@
 //! both interfaces (the interface is a field, not a type).
 
 use super::logger::{Category, Logger};
-use super::model::FmuModel;
 use super::state::{allowed, State};
+use crate::fmu::interface::FmuModel;
 
 /// Which FMI 2.0 interface an instance was instantiated for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,50 +1,19 @@
 //! Logging through the importer's callback.
 
+pub use crate::fmu::interface::Category;
 use fmi_sys::fmi2::{
     fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2Status_fmi2Error,
     fmi2Status_fmi2Fatal, fmi2Status_fmi2OK, fmi2Status_fmi2Warning,
 };
-use std::ffi::{CStr, CString};
+use std::ffi::CString;
 
-/// The log categories of modelDescription.xml, in its order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Category {
-    Warning = 0,
-    Error = 1,
-    Fatal = 2,
-    All = 3,
-}
-
-impl Category {
-    pub const ALL: [Category; 4] = [
-        Category::Warning,
-        Category::Error,
-        Category::Fatal,
-        Category::All,
-    ];
-
-    pub fn name(self) -> &'static CStr {
-        match self {
-            Category::Warning => c"logStatusWarning",
-            Category::Error => c"logStatusError",
-            Category::Fatal => c"logStatusFatal",
-            Category::All => c"logAll",
-        }
-    }
-
-    pub fn from_name(name: &[u8]) -> Option<Category> {
-        Category::ALL
-            .into_iter()
-            .find(|c| c.name().to_bytes() == name)
-    }
-
-    fn status(self) -> fmi2Status {
-        match self {
-            Category::Warning => fmi2Status_fmi2Warning,
-            Category::Error => fmi2Status_fmi2Error,
-            Category::Fatal => fmi2Status_fmi2Fatal,
-            Category::All => fmi2Status_fmi2OK,
-        }
+/// The fmi2Status a message of `category` is logged with.
+fn status(category: Category) -> fmi2Status {
+    match category {
+        Category::Warning => fmi2Status_fmi2Warning,
+        Category::Error => fmi2Status_fmi2Error,
+        Category::Fatal => fmi2Status_fmi2Fatal,
+        Category::All => fmi2Status_fmi2OK,
     }
 }
 
@@ -116,7 +85,7 @@ impl Logger {
                 cb(
                     self.environment,
                     self.instance_name.as_ptr(),
-                    category.status(),
+                    status(category),
                     category.name().as_ptr(),
                     msg.as_ptr(),
                 );

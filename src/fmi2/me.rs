@@ -9,9 +9,9 @@
 //! simply restarts its integrator after each event.
 
 use super::logger::Category;
-use super::model::{FmuModel, ModelExchange};
 use super::state::State;
 use super::{slice, slice_mut, with_instance, Model, DISCARD, ERROR, OK, WARNING};
+use crate::fmu::interface::{FmuModel, ModelExchange};
 use fmi_sys::fmi2::*;
 
 /// Checks that `n` is the expected count, logging the refusal otherwise.

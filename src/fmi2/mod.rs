@@ -1,5 +1,6 @@
-//! The FMI 2.0 C API: a thin layer over a model ([`model::FmuModel`],
-//! [`model::CoSimulation`], [`model::ModelExchange`]).
+//! The FMI 2.0 C API: a thin layer over a model ([`FmuModel`],
+//! [`crate::fmu::interface::CoSimulation`],
+//! [`crate::fmu::interface::ModelExchange`]).
 //!
 //! One instance type ([`Instance`]), one state table ([`state::allowed`])
 //! and one variable access path (`get_values`, `set_values`) serve both
@@ -23,20 +24,19 @@ pub mod cosim;
 pub mod instance;
 pub mod logger;
 pub mod me;
-pub mod model;
 pub mod snapshot;
 pub mod state;
 
-use crate::access::Value;
+use crate::fmu::access::Value;
 use crate::fmu::AnkleFmu;
 use crate::variables::{Causality, VarInfo, VarType, Variability};
 pub use cosim::*;
 use fmi_sys::fmi2::*;
 pub use me::*;
 
+use crate::fmu::interface::FmuModel;
 use instance::{Instance, Interface};
 use logger::{Category, Logger};
-use model::FmuModel;
 use snapshot::Snapshot;
 use state::State;
 use std::ffi::{c_char, CStr};

@@ -25,8 +25,8 @@
 //! times finite, the last successful time the model's own time, the stop
 //! time not before it, and the FMI state one the model can be in.
 
-use super::model::FmuModel;
 use super::state::{State, ANY_BUT_FATAL};
+use crate::fmu::interface::FmuModel;
 
 /// The first bytes of every serialized state.
 pub const MAGIC: &[u8; 8] = b"ANKLEFMU";

@@ -20,10 +20,10 @@
 //! simulation uses: exact, not finite differences.
 
 use super::Simulation;
-use crate::outputs::MuscleOutputs;
-use crate::scalar::c;
+use crate::model::outputs::MuscleOutputs;
+use crate::model::scalar::c;
+use crate::model::system::{OMEGA, THETA};
 use crate::solver::StiffSystem;
-use crate::system::{OMEGA, THETA};
 use crate::variables::Var;
 use num_dual::Dual64;
 
@@ -84,7 +84,7 @@ impl Simulation {
     }
 
     /// Model Exchange: sets the state vector (fmi2SetContinuousStates).
-    /// `x` has [`crate::system::AnkleSystem::state_dim`] finite entries
+    /// `x` has [`crate::model::system::AnkleSystem::state_dim`] finite entries
     /// (checked by the caller).
     pub fn set_states(&mut self, x: &[f64]) {
         self.y.copy_from_slice(x);
@@ -152,7 +152,7 @@ impl Simulation {
     }
 
     /// The event indicators at the current time, state and inputs into `z`
-    /// ([`crate::system::AnkleSystem::indicators`]).
+    /// ([`crate::model::system::AnkleSystem::indicators`]).
     pub fn event_indicators(&self, scratch: &mut Scratch, z: &mut [f64]) {
         scratch.fit(self.y.len(), self.system.params.muscles.len());
         self.evaluation_point(&mut scratch.y);
@@ -223,9 +223,9 @@ impl Simulation {
         }
         // The outputs' pass only when an output is asked for.
         let joint = if unknowns.clone().any(|u| matches!(u, Unknown::Output(_))) {
-            crate::outputs::evaluate(&self.system, &scratch.yd, &mut scratch.outs)
+            crate::model::outputs::evaluate(&self.system, &scratch.yd, &mut scratch.outs)
         } else {
-            crate::outputs::JointOutputs {
+            crate::model::outputs::JointOutputs {
                 angle: scratch.yd[THETA],
                 angular_velocity: scratch.yd[OMEGA],
                 moment: c(0.0),

@@ -10,8 +10,11 @@
 //! It asks the problem ([`StiffSystem`]) to evaluate its Jacobian, to factor
 //! the iteration matrix `W = I - gamma*h*J`, and to solve with that
 //! factorization. The ankle model exploits its arrow-shaped Jacobian there;
-//! generic test problems can embed [`dense::DenseJacobian`].
+//! generic test problems can embed [`dense::DenseJacobian`]; problems shaped like
+//! the ankle (one joint block coupled to independent small blocks) use
+//! [`arrow::ArrowJacobian`].
 
+pub mod arrow;
 pub mod dense;
 pub mod rosenbrock;
 

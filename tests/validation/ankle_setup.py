@@ -2,9 +2,9 @@
 
 One place for the numbers both sides of the validation use: the muscle table
 of MODEL.md 2 (gait2392), the lMT(theta) quartics and fitted range of
-ankle-geometry.md (the FMU's defaults in src/params.rs), the foot inertia, and
+ankle-geometry.md (the FMU's defaults in src/model/params.rs), the foot inertia, and
 the Thelen2003Muscle property values gait2392 sets (issue 4; the defaults of
-src/thelen2003.rs `ThelenParams`).
+src/model/thelen2003.rs `ThelenParams`).
 """
 
 import math
@@ -72,7 +72,7 @@ def excitation(case, key, t):
 
 
 def path_polynomial(c, theta):
-    """lMT and dlMT/dtheta of the quartic (Horner, as src/geometry.rs)."""
+    """lMT and dlMT/dtheta of the quartic (Horner, as src/model/geometry.rs)."""
     value = (((c[4] * theta + c[3]) * theta + c[2]) * theta + c[1]) * theta + c[0]
     slope = ((4.0 * c[4] * theta + 3.0 * c[3]) * theta + 2.0 * c[2]) * theta + c[1]
     return value, slope

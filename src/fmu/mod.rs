@@ -2,15 +2,17 @@
 //! [`ModelExchange`]): variables by value reference, initialization,
 //! stepping, and the equations of a [`Simulation`].
 
-use crate::access::{known_of, unknown_of, SetWarning, Value};
-use crate::fmi2::logger::Category;
-use crate::fmi2::model::{CoSimulation, FmuModel, Log, ModelExchange, StepFailure};
-use crate::init::FiberStart;
-use crate::params::{JointMode, ModelParams};
+use crate::fmu::access::{known_of, unknown_of, SetWarning, Value};
+use crate::fmu::interface::{Category, CoSimulation, FmuModel, Log, ModelExchange, StepFailure};
+use crate::model::init::FiberStart;
+use crate::model::params::{JointMode, ModelParams};
+use crate::model::system::Inputs;
 use crate::simulation::{Scratch, Simulation, Unknown, DEFAULT_TOLERANCE, TOLERANCE_RANGE};
-use crate::system::Inputs;
 use crate::variables::{self, Causality, VarInfo};
 use bincode::Options;
+
+pub mod access;
+pub mod interface;
 use std::cell::RefCell;
 
 /// The encoding of a serialized model state: bincode with fixed-width

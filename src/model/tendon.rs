@@ -1,6 +1,6 @@
 //! The tendon's force-strain curve after Zajac (MODEL.md section 6, thesis 3.18 to 3.20).
 
-use crate::scalar::{c, Scalar};
+use crate::model::scalar::{c, Scalar};
 
 /// Strain where the toe region (quadratic) meets the linear region.
 pub const TOE_STRAIN: f64 = 0.0127;

@@ -1,7 +1,7 @@
 //! OpenSim 4.6's `Thelen2003Muscle`, as OpenSim computes it (issue 4).
 //!
 //! This is the second muscle model of the FMU: the same musculotendon unit
-//! as [`crate::muscle`] (fiber length and activation as states, elastic
+//! as [`crate::model::muscle`] (fiber length and activation as states, elastic
 //! tendon, constant-width pennation, the geometry of MODEL.md 3), but with
 //! every curve, the activation dynamics and the handling of the singular
 //! cases taken from OpenSim's source rather than from the thesis:
@@ -18,7 +18,7 @@
 //! - `OpenSim/Simulation/Model/MuscleFirstOrderActivationDynamicModel.cpp`:
 //!   `clampActivation`, `calcDerivative`.
 //!
-//! Like [`crate::muscle::musculotendon`], the functions are generic over
+//! Like [`crate::model::muscle::musculotendon`], the functions are generic over
 //! [`Scalar`], so dual numbers give the exact Jacobian. Branches compare real
 //! parts; a clamped quantity is a constant (derivative 0), as it is in OpenSim.
 //!
@@ -27,9 +27,9 @@
 //! `FunctionBasedPath` with length lMT(q) applies the generalized force
 //! -FT·dlMT/dq to its coordinate.
 
-use crate::geometry::AngleRange;
-use crate::mtu::{Guards, MuscleModel, MuscleParams, MuscleState, ACTIVATION_SWITCHES};
-use crate::scalar::{c, max_re, Scalar};
+use crate::model::geometry::AngleRange;
+use crate::model::mtu::{Guards, MuscleModel, MuscleParams, MuscleState, ACTIVATION_SWITCHES};
+use crate::model::scalar::{c, max_re, Scalar};
 
 /// The properties of OpenSim's `Thelen2003Muscle` that the ankle uses, named
 /// as in OpenSim. [`Default`] gives the values gait2392 sets for the four

@@ -6,9 +6,9 @@
 //! Checks of causality, variability and FMI state are the FMI layer's; this
 //! module checks values.
 
-use crate::params::{ActivationInit, ControlMode, FiberInit, JointMode, MuscleModel};
+use crate::model::params::{ActivationInit, ControlMode, FiberInit, JointMode, MuscleModel};
+use crate::model::system::{activation_index, fiber_length_index, OMEGA, THETA};
 use crate::simulation::{Known, Simulation, Unknown};
-use crate::system::{activation_index, fiber_length_index, OMEGA, THETA};
 use crate::variables::{Causality, GlobalVar, MuscleVar, Var};
 
 /// `var` as a known of a directional derivative: a state or an input.
@@ -211,7 +211,7 @@ impl Simulation {
     }
 
     /// Sets `var` to `v`. Physical validity of parameters is checked when
-    /// the simulation is initialized ([`crate::params::ModelParams::validate`]);
+    /// the simulation is initialized ([`crate::model::params::ModelParams::validate`]);
     /// here only types, finiteness, enumeration items and input ranges.
     pub fn set(&mut self, var: Var, v: Value) -> Result<Option<SetWarning>, SetError> {
         match var {

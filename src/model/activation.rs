@@ -1,6 +1,6 @@
 //! Activation dynamics after Zajac (MODEL.md section 4, thesis equation 3.26).
 
-use crate::scalar::Scalar;
+use crate::model::scalar::Scalar;
 
 /// da/dt = (u - (beta + (1 - beta)·u)·a) / Tact.
 ///

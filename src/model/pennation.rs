@@ -1,6 +1,6 @@
 //! Constant-thickness pennation after Scott and Winter (MODEL.md section 6, thesis 3.22).
 
-use crate::scalar::Scalar;
+use crate::model::scalar::Scalar;
 
 /// The largest pennation angle the fiber may reach, 89 degrees.
 pub const MAX_PENNATION: f64 = 89.0 * std::f64::consts::PI / 180.0;

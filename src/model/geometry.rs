@@ -1,7 +1,7 @@
 //! Musculotendon path: length and moment arm as functions of the ankle angle
 //! (MODEL.md section 3).
 
-use crate::scalar::{c, Scalar};
+use crate::model::scalar::{c, Scalar};
 
 /// A quartic musculotendon length lMT(theta) = c0 + c1·theta + ... + c4·theta⁴,
 /// valid on `[min_angle, max_angle]` and continued linearly with the edge's

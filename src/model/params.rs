@@ -2,10 +2,10 @@
 //! constants shared by all muscles (MODEL.md section 2). The default is the
 //! thesis's gait2392 ankle; another muscle set is another list.
 
-use crate::geometry::{AngleRange, PathPolynomial};
-pub use crate::mtu::MuscleParams;
-pub use crate::muscle::MuscleConstants;
-use crate::thelen2003::ThelenParams;
+use crate::model::geometry::{AngleRange, PathPolynomial};
+pub use crate::model::mtu::MuscleParams;
+pub use crate::model::muscle::MuscleConstants;
+use crate::model::thelen2003::ThelenParams;
 
 /// How the fiber and tendon share the musculotendon length (MODEL.md 7, 8).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -21,7 +21,7 @@ pub enum ControlMode {
 pub enum MuscleModel {
     /// The thesis's Hill-type muscle as MODEL.md specifies it.
     Thesis = 1,
-    /// OpenSim 4.6's Thelen2003Muscle ([`crate::thelen2003`]).
+    /// OpenSim 4.6's Thelen2003Muscle ([`crate::model::thelen2003`]).
     Thelen2003 = 2,
 }
 
@@ -299,7 +299,7 @@ impl ModelParams {
             positive(&format!("{key}.optimalFiberLength"), m.optimal_fiber_length)?;
             positive(&format!("{key}.tendonSlackLength"), m.tendon_slack_length)?;
             let a0 = m.optimal_pennation_angle;
-            if !(a0.is_finite() && (0.0..crate::pennation::MAX_PENNATION).contains(&a0)) {
+            if !(a0.is_finite() && (0.0..crate::model::pennation::MAX_PENNATION).contains(&a0)) {
                 return err(
                     format!("{key}.optimalPennationAngle"),
                     a0,

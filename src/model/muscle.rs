@@ -6,18 +6,18 @@
 //! that instant. They are generic over [`Scalar`] so that the same code yields
 //! the exact Jacobian.
 
-use crate::activation::activation_rate;
-use crate::fiber::GuntherParams;
-use crate::fiber::{
+use crate::model::activation::activation_rate;
+use crate::model::fiber::GuntherParams;
+use crate::model::fiber::{
     active_force_length, force_velocity, force_velocity_inverse, gunther_force,
     passive_force_length,
 };
-use crate::geometry::AngleRange;
-pub use crate::mtu::{Guards, MuscleParams, MuscleState};
-use crate::mtu::{MuscleModel, ACTIVATION_SWITCHES};
-use crate::pennation::{cos_pennation, min_fiber_length, thickness, COS_MAX_PENNATION};
-use crate::scalar::{c, Scalar};
-use crate::tendon::{force_strain, TOE_STRAIN};
+use crate::model::geometry::AngleRange;
+pub use crate::model::mtu::{Guards, MuscleParams, MuscleState};
+use crate::model::mtu::{MuscleModel, ACTIVATION_SWITCHES};
+use crate::model::pennation::{cos_pennation, min_fiber_length, thickness, COS_MAX_PENNATION};
+use crate::model::scalar::{c, Scalar};
+use crate::model::tendon::{force_strain, TOE_STRAIN};
 
 /// The thesis's guard on the normalized force-velocity argument (thesis 5.5,
 /// MODEL.md 7): below this a·fl the force-velocity inverse is not used.

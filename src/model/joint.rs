@@ -13,7 +13,7 @@
 //! I·domega/dt equals the sum of the muscles' current sources plus the
 //! external moment source.
 
-use crate::scalar::Scalar;
+use crate::model::scalar::Scalar;
 
 /// domega/dt = (sum_i r_i·FT_i + M_ext)/I (MODEL.md 9).
 pub fn angular_acceleration<S: Scalar>(muscle_moment: S, external_moment: S, inertia: f64) -> S {

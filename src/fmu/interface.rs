@@ -1,5 +1,8 @@
-//! What the FMI layer needs from a model: the only coupling between
-//! [`super`] and the ankle. Another model is another implementation.
+//! What an FMI face needs from a model: the only coupling between
+//! [`crate::fmi2`] and the ankle ([`super::AnkleFmu`]). Another model is
+//! another implementation. It lives here, not in the FMI 2.0 layer, so that
+//! the layers depend one way only (fmi2 -> fmu -> simulation -> model) and an
+//! FMI 3.0 layer can sit beside `fmi2` on the same traits.
 //!
 //! [`FmuModel`] is what both interfaces use (variables, initialization,
 //! saved states, directional derivatives); [`CoSimulation`] adds stepping
@@ -7,9 +10,43 @@
 //! same traits (its getters, setters and derivative calls map onto these
 //! methods one to one).
 
-use super::logger::Category;
-use crate::access::Value;
+use crate::fmu::access::Value;
 use crate::variables::VarInfo;
+use std::ffi::CStr;
+
+/// The log categories of modelDescription.xml, in its order (FMI 3.0 has
+/// log categories too; the status each is logged with is the face's own).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Category {
+    Warning = 0,
+    Error = 1,
+    Fatal = 2,
+    All = 3,
+}
+
+impl Category {
+    pub const ALL: [Category; 4] = [
+        Category::Warning,
+        Category::Error,
+        Category::Fatal,
+        Category::All,
+    ];
+
+    pub fn name(self) -> &'static CStr {
+        match self {
+            Category::Warning => c"logStatusWarning",
+            Category::Error => c"logStatusError",
+            Category::Fatal => c"logStatusFatal",
+            Category::All => c"logAll",
+        }
+    }
+
+    pub fn from_name(name: &[u8]) -> Option<Category> {
+        Category::ALL
+            .into_iter()
+            .find(|c| c.name().to_bytes() == name)
+    }
+}
 
 /// A message for the importer's logger.
 pub type Log<'a> = &'a mut dyn FnMut(Category, String);

@@ -3,7 +3,7 @@
 //! Lengths are normalized by the optimal fiber length L0 where the argument is
 //! called `l`; velocities are in m/s and positive when the fiber lengthens.
 
-use crate::scalar::{c, Scalar};
+use crate::model::scalar::{c, Scalar};
 
 /// Active force-length relation after Günther (thesis 3.4):
 /// fl(l) = max(0, 1 - ((l - 1)/width)²).

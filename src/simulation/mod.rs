@@ -9,11 +9,13 @@ mod exchange;
 
 pub use exchange::{Known, Scratch, Unknown};
 
-use crate::init::{initial_state, FiberStart};
-use crate::outputs::Outputs;
-use crate::params::{ControlMode, JointMode, ModelParams, ParamError};
+use crate::model::init::{initial_state, FiberStart};
+use crate::model::outputs::Outputs;
+use crate::model::params::{ControlMode, JointMode, ModelParams, ParamError};
+use crate::model::system::{
+    activation_index, fiber_length_index, AnkleSystem, Observed, OMEGA, THETA,
+};
 use crate::solver::{Rosenbrock, Settings, SolverError, Stats};
-use crate::system::{activation_index, fiber_length_index, AnkleSystem, Observed, OMEGA, THETA};
 
 /// Relative tolerance when the importer gives none (fmi2SetupExperiment).
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
@@ -193,12 +195,12 @@ impl Simulation {
     }
 
     /// The inputs with their derivatives.
-    pub fn inputs(&self) -> &crate::system::Inputs {
+    pub fn inputs(&self) -> &crate::model::system::Inputs {
         &self.system.inputs
     }
 
     /// The inputs, for setting derivatives ([`Simulation::set_derivative`]).
-    pub(crate) fn inputs_mut(&mut self) -> &mut crate::system::Inputs {
+    pub(crate) fn inputs_mut(&mut self) -> &mut crate::model::system::Inputs {
         &mut self.system.inputs
     }
 
@@ -277,7 +279,7 @@ impl Simulation {
 
     /// Switch number `k` the integrator located (among the last few): its
     /// time and the index of the event indicator
-    /// ([`crate::system::AnkleSystem`]'s layout).
+    /// ([`crate::model::system::AnkleSystem`]'s layout).
     pub fn located_event(&self, k: u64) -> Option<(f64, usize)> {
         self.solver.located_event(k)
     }
@@ -413,7 +415,8 @@ impl Simulation {
             let g = obs.guards[i];
             // Thelen2003's force-velocity extrapolation is part of its normal
             // behaviour (OpenSim's), not a guard worth a warning.
-            let thesis = self.system.params.muscle_model == crate::params::MuscleModel::Thesis;
+            let thesis =
+                self.system.params.muscle_model == crate::model::params::MuscleModel::Thesis;
             if thesis && g.force_velocity_clamped && !self.reported.force_velocity_clamped[i] {
                 self.reported.force_velocity_clamped[i] = true;
                 report(format!(

@@ -5,9 +5,9 @@
 //! instance, and dual numbers give their exact directional derivatives
 //! (fmi2GetDirectionalDerivative) from the same code.
 
-use crate::mtu::{MuscleParams, MuscleState};
-use crate::scalar::{c, Scalar};
-use crate::system::{activation_index, AnkleSystem, OMEGA, THETA};
+use crate::model::mtu::{MuscleParams, MuscleState};
+use crate::model::scalar::{c, Scalar};
+use crate::model::system::{activation_index, AnkleSystem, OMEGA, THETA};
 use crate::variables::{GlobalVar, MuscleVar};
 
 /// Everything reported about one muscle. Units as in modelDescription.xml.

@@ -4,13 +4,13 @@
 //! outputs use a formulation.
 //!
 //! This module depends on no formulation. The thesis's muscle
-//! ([`crate::muscle`]) and OpenSim's Thelen2003Muscle ([`crate::thelen2003`])
-//! each implement [`MuscleModel`]; [`crate::models`] picks one per instance.
+//! ([`crate::model::muscle`]) and OpenSim's Thelen2003Muscle ([`crate::model::thelen2003`])
+//! each implement [`MuscleModel`]; [`crate::model::models`] picks one per instance.
 //! A third formulation is a third module implementing the trait plus one
-//! variant in [`crate::models::AnyMuscle`].
+//! variant in [`crate::model::models::AnyMuscle`].
 
-use crate::geometry::PathPolynomial;
-use crate::scalar::Scalar;
+use crate::model::geometry::PathPolynomial;
+use crate::model::scalar::Scalar;
 
 /// One musculotendon unit's properties, common to every formulation
 /// (MODEL.md 2 and 3).

@@ -12,12 +12,12 @@
 //! at every communication point, so the muscle equations are unchanged and
 //! the Jacobian is still an arrow (its joint row no longer sees the muscles).
 
-use crate::arrow::{muscle_offset, ArrowJacobian};
-use crate::joint::angular_acceleration;
-use crate::models::AnyMuscle;
-use crate::mtu::{Guards, MuscleModel, MuscleState, EVENTS_PER_MUSCLE, MTU_SWITCHES};
-use crate::params::{JointMode, ModelParams};
-use crate::scalar::{c, direction, gradient, seed, MuscleDual, Scalar};
+use crate::model::joint::angular_acceleration;
+use crate::model::models::AnyMuscle;
+use crate::model::mtu::{Guards, MuscleModel, MuscleState, EVENTS_PER_MUSCLE, MTU_SWITCHES};
+use crate::model::params::{JointMode, ModelParams};
+use crate::model::scalar::{c, direction, gradient, seed, MuscleDual, Scalar};
+use crate::solver::arrow::{muscle_offset, ArrowJacobian};
 use crate::solver::StiffSystem;
 use nalgebra::Matrix2;
 use num_dual::Dual64;
@@ -401,7 +401,7 @@ impl AnkleSystem {
     /// The event indicators at (t, y) into `z` (length
     /// [`AnkleSystem::events`]): every switch of the right-hand side
     /// as a function that is > 0 on one side and <= 0 on the other
-    /// ([`crate::mtu::MTU_SWITCHES`]; each formulation documents its
+    /// ([`crate::model::mtu::MTU_SWITCHES`]; each formulation documents its
     /// slots). `z[0]` = theta - min and `z[1]` = max - theta of the fitted
     /// angle range (MODEL.md 3: the paths continue linearly beyond it). A
     /// disabled muscle's slots hold 1.

@@ -7,11 +7,11 @@
 //! is a module implementing the trait, one variant here and its arm in
 //! [`AnyMuscle::of`].
 
-use crate::mtu::{MuscleModel, MuscleState, ACTIVATION_SWITCHES};
-use crate::muscle::{FiberGeometry, ThesisMuscle};
-use crate::params::{ControlMode, ModelParams, MuscleModel as ModelChoice};
-use crate::scalar::Scalar;
-use crate::thelen2003::ThelenMuscle;
+use crate::model::mtu::{MuscleModel, MuscleState, ACTIVATION_SWITCHES};
+use crate::model::muscle::{FiberGeometry, ThesisMuscle};
+use crate::model::params::{ControlMode, ModelParams, MuscleModel as ModelChoice};
+use crate::model::scalar::Scalar;
+use crate::model::thelen2003::ThelenMuscle;
 
 /// One muscle in the formulation the parameters choose.
 #[derive(Clone, Debug, PartialEq)]

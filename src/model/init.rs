@@ -1,16 +1,16 @@
 //! Initial states (MODEL.md section 10).
 
-use crate::activation::steady_state_activation;
-use crate::fiber::{active_force_length, force_velocity, passive_force_length};
-use crate::muscle::{force_velocity_at_rest, FiberGeometry};
-use crate::params::{
+use crate::model::activation::steady_state_activation;
+use crate::model::fiber::{active_force_length, force_velocity, passive_force_length};
+use crate::model::muscle::{force_velocity_at_rest, FiberGeometry};
+use crate::model::params::{
     ActivationInit, ControlMode, FiberInit, ModelParams, MuscleModel, MuscleParams,
 };
-use crate::pennation::{cos_pennation, COS_MAX_PENNATION};
-use crate::scalar::Scalar;
-use crate::system::{activation_index, fiber_length_index, OMEGA, THETA};
-use crate::tendon::{force_strain, strain_at_force};
-use crate::thelen2003::{self, EquilibriumStatus};
+use crate::model::pennation::{cos_pennation, COS_MAX_PENNATION};
+use crate::model::scalar::Scalar;
+use crate::model::system::{activation_index, fiber_length_index, OMEGA, THETA};
+use crate::model::tendon::{force_strain, strain_at_force};
+use crate::model::thelen2003::{self, EquilibriumStatus};
 use num_dual::Dual64;
 
 /// Number of samples the equilibrium search scans between the slack-tendon
