@@ -12,8 +12,9 @@
 //! - [`simulation`]: a run of the model, stepped between communication
 //!   points or, for Model Exchange, its equations and exact directional
 //!   derivatives;
+//! - [`model`]: MODEL.md in plain Rust (curves, muscles, joint, the ODE,
+//!   which it poses as a [`solver::StiffSystem`]);
 //! - [`solver`]: the stiff integrators, generic over a problem;
-//! - [`model`]: MODEL.md in plain Rust (curves, muscles, joint, the ODE);
 //! - [`variables`]: the variable table generated from modelDescription.xml.
 //!
 //! Beside them, [`netlist`] writes the same network as an ngspice deck.
