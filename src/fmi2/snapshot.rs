@@ -21,7 +21,7 @@
 //! Bytes that fail any of these checks are refused. A state whose checksum
 //! matches is still input from outside (it can be edited and re-checksummed),
 //! so its contents are checked as strictly as the API checks the same values
-//! ([`Snapshot::check`] here, [`FmuModel::deserialize`] for the model's):
+//! (`Snapshot::check` here, [`FmuModel::deserialize`] for the model's):
 //! times finite, the last successful time the model's own time, the stop
 //! time not before it, and the FMI state one the model can be in.
 

@@ -754,7 +754,7 @@ fn balance(
 /// The two springs in series of a start in motion (MODEL.md 10) at fiber
 /// length `lm` with force-velocity factor `fv` held: (KT, KM, cos(alpha)),
 /// KT = dFT/dlT the tendon's stiffness, KM = d(FM·cos(alpha))/d(LM·cos(alpha))
-/// the fiber's along the tendon, from one dual-number pass of [`balance`]
+/// the fiber's along the tendon, from one dual-number pass of `balance`
 /// (lT = lMT - LM·cos(alpha), so dFT/dLM = -KT·d(LM·cos(alpha))/dLM).
 pub fn series_stiffness(
     m: &MuscleParams,

@@ -152,7 +152,7 @@ impl Simulation {
     }
 
     /// The event indicators at the current time, state and inputs into `z`
-    /// ([`crate::model::system::AnkleSystem::indicators`]).
+    /// (`AnkleSystem::indicators`).
     pub fn event_indicators(&self, scratch: &mut Scratch, z: &mut [f64]) {
         scratch.fit(self.y.len(), self.system.params.muscles.len());
         self.evaluation_point(&mut scratch.y);
@@ -181,7 +181,7 @@ impl Simulation {
 
     /// The directional derivative d(unknowns) = J·d(knowns) at the current
     /// time, state and inputs: `dv_unknown[j]` = sum over k of
-    /// d unknowns[j] / d knowns[k] · `dv_known[k]`. Exact (one dual-number
+    /// `d unknowns[j] / d knowns[k]` · `dv_known[k]`. Exact (one dual-number
     /// pass). Sizes and indices are checked by the caller.
     pub fn directional_derivative(
         &self,
