@@ -111,3 +111,65 @@ fn switches_are_located_at_the_same_times_at_every_step_size() {
         }
     }
 }
+
+/// Case 2's excitations (soleus, gaslat 0.02, tibant 1; gasmed disabled)
+/// against an external moment of 150 N·m, run to 0.2 s with communication
+/// step `h`: the angle there, the integrator's step attempts (accepted plus
+/// rejected), the located events and the sliding modes detected.
+fn case2_against_150_nm(h: f64) -> (f64, u64, u64, u64) {
+    let mut p = ModelParams::default();
+    p.muscles[1].enabled = false;
+    let mut sim = Simulation::new(p);
+    for (i, u) in [0.02, 0.02, 0.02, 1.0].into_iter().enumerate() {
+        sim.set_excitation(i, u);
+    }
+    sim.set_external_moment(150.0);
+    sim.initialize(0.0).unwrap();
+    let n = (0.2 / h).round() as usize;
+    for k in 0..n {
+        let t = k as f64 * h;
+        if let Err(e) = sim.step_to(t, t + h) {
+            panic!("step {h} s: the step from t = {t} failed: {e}");
+        }
+    }
+    let s = sim.solver_stats();
+    (
+        sim.state()[0],
+        s.accepted + s.rejected,
+        sim.events_located(),
+        sim.sliding_modes_detected(),
+    )
+}
+
+/// From t = 0.1037 s the soleus is stretched until a·fl reaches the
+/// thesis's guard (1e-6, MODEL.md 7): above it the clamped argument 1.79
+/// lengthens the fiber at +0.45 m/s, below it f = 0.01 shortens it at
+/// -0.49 m/s, so the state slides along a·fl = 1e-6. Locating each crossing
+/// ended every step 1e-12 s past the switch and the next one crossed back:
+/// 100,000 steps (99,944 located events) in one call without passing
+/// t = 0.10371 s, at any communication step. The integrator now stops
+/// locating an indicator that the step after its switch crosses back, for
+/// the rest of the call, and steps through the chattering under error
+/// control (measured: 241,576 step attempts at 1 ms, 241,557 at 20 ms,
+/// 94 and 60 located events, 36 and 10 sliding modes; angles at 0.2 s
+/// 1.6452401 and 1.6452473 rad).
+#[test]
+fn a_sliding_mode_on_the_force_velocity_guard_does_not_stall_the_integrator() {
+    let mut angles = Vec::new();
+    for h in [1e-3, 2e-2] {
+        let (angle, attempts, events, sliding) = case2_against_150_nm(h);
+        println!(
+            "step {h} s: angle {angle} rad at 0.2 s, {attempts} step attempts, \
+             {events} located events, {sliding} sliding modes"
+        );
+        assert!(angle.is_finite());
+        assert!(sliding > 0, "no sliding mode detected at step {h} s");
+        // Zeno before: ~1e5 located events in one call.
+        assert!(events < 1000, "step {h} s: {events} located events");
+        // The chattering costs ~2.4e5 attempts; a stall would be unbounded
+        // (and fail the call at 1e5 attempts).
+        assert!(attempts < 400_000, "step {h} s: {attempts} attempts");
+        angles.push(angle);
+    }
+    assert!((angles[0] - angles[1]).abs() < 1e-4, "{angles:?}");
+}

@@ -277,6 +277,14 @@ impl Simulation {
         self.solver.events_located()
     }
 
+    /// How many times the integrator found the state sliding along a
+    /// switching surface (an indicator crossed back by the step after its
+    /// located switch) and stopped locating that indicator for the rest of
+    /// the communication step.
+    pub fn sliding_modes_detected(&self) -> u64 {
+        self.solver.sliding_modes_detected()
+    }
+
     /// Switch number `k` the integrator located (among the last few): its
     /// time and the index of the event indicator
     /// ([`crate::model::system::AnkleSystem`]'s layout).

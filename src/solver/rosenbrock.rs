@@ -505,6 +505,15 @@ pub struct Rosenbrock {
     z_hi: Vec<f64>,
     #[serde(skip)]
     z_try: Vec<f64>,
+    /// Per indicator: whether its crossings are no longer located in this
+    /// call, because the state slides along its switching surface (see
+    /// [`Rosenbrock::integrate`], "Sliding modes"). Cleared at the start of
+    /// every call, so it is scratch, not state.
+    #[serde(skip)]
+    sliding: Vec<bool>,
+    /// Indicators found sliding, cumulative (see `sliding`).
+    #[serde(skip)]
+    sliding_detected: u64,
     /// Step-size brackets narrowed to an event, cumulative.
     #[serde(skip)]
     events_located: u64,
@@ -544,6 +553,8 @@ impl Rosenbrock {
             z_lo: Vec::new(),
             z_hi: Vec::new(),
             z_try: Vec::new(),
+            sliding: Vec::new(),
+            sliding_detected: 0,
             events_located: 0,
             recent_events: [(0.0, 0); RECENT_EVENTS],
         }
@@ -664,7 +675,10 @@ impl Rosenbrock {
             // After f and J at (t, y): a system may reuse that evaluation.
             self.reserve_events(sys.event_count());
             sys.event_indicators(t, y, &mut self.z0);
+            self.sliding.fill(false);
         }
+        // The indicator whose switch the last accepted step was shortened to.
+        let mut last_event: Option<usize> = None;
 
         let fixed = self.settings.fixed_step;
         let mut h = match (fixed, self.h_next) {
@@ -714,6 +728,7 @@ impl Rosenbrock {
 
             let (mut h_step, mut t_new, mut last) = (h_step, t_new, last);
             let mut at_event = false;
+            let mut event_index = None;
             // Whether fu, dfdt and the system's J belong to (t_new, y_new).
             let mut jac_at_new = false;
             if err <= 1.0 && events {
@@ -726,10 +741,14 @@ impl Rosenbrock {
                     jac_at_new = true;
                 }
                 // A non-finite f at the end is rejected below, events or not.
-                if !jac_at_new || all_finite(&self.fu) {
+                let end_finite = !jac_at_new || all_finite(&self.fu);
+                if end_finite {
                     sys.event_indicators(t_new, &self.y_new, &mut self.z_hi);
+                    if let Some(k) = last_event {
+                        self.check_sliding(k);
+                    }
                 }
-                if (!jac_at_new || all_finite(&self.fu)) && Self::crossed(&self.z0, &self.z_hi) {
+                if end_finite && Self::crossed(&self.z0, &self.z_hi, &self.sliding) {
                     if jac_at_new {
                         // The trial steps need f and J at the step's start.
                         sys.rhs_and_jacobian(t, y, &mut self.f0, &mut self.dfdt);
@@ -738,7 +757,9 @@ impl Rosenbrock {
                     }
                     // The step ends just past the first switch; y_new and
                     // z_hi are there.
-                    h_step = self.locate_event(sys, t, h_step, y);
+                    let (h_event, k) = self.locate_event(sys, t, h_step, y);
+                    h_step = h_event;
+                    event_index = Some(k);
                     at_event = true;
                     t_new = t + h_step;
                     last = t_new >= t_end;
@@ -781,6 +802,7 @@ impl Rosenbrock {
                 y.copy_from_slice(&self.y_new);
                 t = t_new;
                 self.stats.accepted += 1;
+                last_event = event_index;
                 sys.accepted(t, y);
 
                 let h_cand = if fixed.is_some() || at_event {
@@ -825,7 +847,15 @@ impl Rosenbrock {
             self.z_lo = vec![0.0; m];
             self.z_hi = vec![0.0; m];
             self.z_try = vec![0.0; m];
+            self.sliding = vec![false; m];
         }
+    }
+
+    /// How many times an indicator was found sliding (its switching surface
+    /// attracts the state from both sides) and its crossings were no longer
+    /// located for the rest of that call.
+    pub fn sliding_modes_detected(&self) -> u64 {
+        self.sliding_detected
     }
 
     /// Number of steps that were shortened to end at an event.
@@ -843,9 +873,13 @@ impl Rosenbrock {
     }
 
     /// Whether an indicator at `z` is on the other side of zero than at the
-    /// step's start (`z > 0` versus `z <= 0`, FMI's convention).
-    fn crossed(z0: &[f64], z: &[f64]) -> bool {
-        z0.iter().zip(z).any(|(a, b)| (*a > 0.0) != (*b > 0.0))
+    /// step's start (`z > 0` versus `z <= 0`, FMI's convention), among
+    /// those not `sliding`.
+    fn crossed(z0: &[f64], z: &[f64], sliding: &[bool]) -> bool {
+        z0.iter()
+            .zip(z)
+            .zip(sliding)
+            .any(|((a, b), s)| !s && (*a > 0.0) != (*b > 0.0))
     }
 
     /// After an accepted step of size `h` from (t, y) over which an event
@@ -860,7 +894,14 @@ impl Rosenbrock {
     /// interpolants) with the Illinois modification (regula falsi that
     /// converges from both sides). Each trial is a full step of the method from (t, y), reusing
     /// f and J there, so the located end is as accurate as any step.
-    fn locate_event(&mut self, sys: &mut impl StiffSystem, t: f64, h: f64, y: &[f64]) -> f64 {
+    /// Returns the step size and the index of the indicator that switched.
+    fn locate_event(
+        &mut self,
+        sys: &mut impl StiffSystem,
+        t: f64,
+        h: f64,
+        y: &[f64],
+    ) -> (f64, usize) {
         let (mut lo, mut hi) = (0.0, h);
         self.z_lo.copy_from_slice(&self.z0);
         let tol = EVENT_TIME_TOLERANCE * (1.0 + t.abs());
@@ -874,7 +915,7 @@ impl Rosenbrock {
             if hi - lo <= tol {
                 break;
             }
-            let secant = earliest_crossing(&self.z_lo, &self.z_hi, lo, hi);
+            let secant = earliest_crossing(&self.z_lo, &self.z_hi, &self.sliding, lo, hi);
             let mid = if secant > lo && secant < hi {
                 secant.clamp(lo + 0.25 * tol, hi - 0.25 * tol)
             } else {
@@ -884,7 +925,7 @@ impl Rosenbrock {
                 break;
             }
             sys.event_indicators(t + mid, &self.y_new, &mut self.z_try);
-            let crossed = Self::crossed(&self.z0, &self.z_try);
+            let crossed = Self::crossed(&self.z0, &self.z_try, &self.sliding);
             if crossed {
                 hi = mid;
                 std::mem::swap(&mut self.z_hi, &mut self.z_try);
@@ -908,11 +949,23 @@ impl Rosenbrock {
             .z_lo
             .iter()
             .zip(&self.z_hi)
-            .position(|(a, b)| (*a > 0.0) != (*b > 0.0))
+            .zip(&self.sliding)
+            .position(|((a, b), s)| !s && (*a > 0.0) != (*b > 0.0))
             .unwrap_or(0);
         self.recent_events[self.events_located as usize % RECENT_EVENTS] = (t + hi, index);
         self.events_located += 1;
-        hi
+        (hi, index)
+    }
+
+    /// Indicator `k`'s switch was the end of the last accepted step (just
+    /// past it); if the step just taken from there (`z0` at its start,
+    /// `z_hi` at its end) crosses `k` back, the state is sliding along `k`'s
+    /// switching surface: `k` is no longer located in this call.
+    fn check_sliding(&mut self, k: usize) {
+        if !self.sliding[k] && (self.z0[k] > 0.0) != (self.z_hi[k] > 0.0) {
+            self.sliding[k] = true;
+            self.sliding_detected += 1;
+        }
     }
 
     /// One step attempt of size `h` from (t, y) (see [`Rosenbrock::step`]).
@@ -1121,12 +1174,14 @@ pub const RECENT_EVENTS: usize = 16;
 const MAX_EVENT_ITERATIONS: usize = 60;
 
 /// The earliest zero in (lo, hi) of the linear interpolants of the
-/// indicators that change sign between `z_lo` (at lo) and `z_hi` (at hi).
-fn earliest_crossing(z_lo: &[f64], z_hi: &[f64], lo: f64, hi: f64) -> f64 {
+/// indicators not `sliding` that change sign between `z_lo` (at lo) and
+/// `z_hi` (at hi).
+fn earliest_crossing(z_lo: &[f64], z_hi: &[f64], sliding: &[bool], lo: f64, hi: f64) -> f64 {
     z_lo.iter()
         .zip(z_hi)
-        .filter(|(a, b)| (**a > 0.0) != (**b > 0.0))
-        .map(|(a, b)| lo + (hi - lo) * a / (a - b))
+        .zip(sliding)
+        .filter(|((a, b), s)| !**s && (**a > 0.0) != (**b > 0.0))
+        .map(|((a, b), _)| lo + (hi - lo) * a / (a - b))
         .fold(hi, f64::min)
 }
 /// Smallest step-size ratio per step (also the shrink factor on failure).
