@@ -632,6 +632,21 @@ impl Rosenbrock {
     /// step that ends the call `f(t_end, y)` is not evaluated (the next call
     /// evaluates it, inputs may have changed); if it is non-finite there, the
     /// next call returns [`SolverError::NonFiniteRhs`] without changing `y`.
+    ///
+    /// # Sliding modes
+    ///
+    /// A step over which an event indicator changes sign is shortened to end
+    /// just past the switch. Where `f` jumps so that both sides point into
+    /// the switching surface (a Filippov sliding mode: the exact solution
+    /// stays on the surface), the step after the switch crosses it straight
+    /// back, and locating that crossing too would end every step 1e-12 s
+    /// later (Zeno). So when the step taken from a located switch crosses
+    /// the same indicator back, that indicator is sliding: its crossings are
+    /// no longer located for the rest of the call, and the error control
+    /// steps through the chattering as it would without event location
+    /// (in small steps: the jump in `f` limits them). Every call starts
+    /// with all indicators located again, so the rule keeps no state across
+    /// calls (a saved and restored integrator behaves the same).
     pub fn integrate(
         &mut self,
         sys: &mut impl StiffSystem,
