@@ -173,3 +173,86 @@ fn a_sliding_mode_on_the_force_velocity_guard_does_not_stall_the_integrator() {
     }
     assert!((angles[0] - angles[1]).abs() < 1e-4, "{angles:?}");
 }
+
+/// y' = -1 where y > 0 and +1 where y <= 0 (`relay`), or y' = -1
+/// everywhere; the indicator is y. The relay's surface y = 0 attracts from
+/// both sides: the exact solution reaches it at t = 1 and stays there.
+struct Relay {
+    relay: bool,
+    lin: ankle::solver::DenseJacobian,
+}
+
+impl ankle::solver::StiffSystem for Relay {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dydt: &mut [f64]) {
+        dydt[0] = if y[0] > 0.0 || !self.relay { -1.0 } else { 1.0 };
+    }
+    fn jacobian(&mut self, _t: f64, _y: &[f64], dfdt: &mut [f64]) {
+        dfdt[0] = 0.0;
+        self.lin.jac[(0, 0)] = 0.0;
+    }
+    fn factor(&mut self, gamma_h: f64) -> bool {
+        self.lin.factor(gamma_h)
+    }
+    fn solve(&mut self, b: &mut [f64]) {
+        self.lin.solve(b)
+    }
+    fn event_count(&self) -> usize {
+        1
+    }
+    fn event_indicators(&self, _t: f64, y: &[f64], z: &mut [f64]) {
+        z[0] = y[0];
+    }
+}
+
+/// Integrates `Relay` from y = 1 over (0, 1.001) in `calls` calls: y at
+/// the end, the step attempts, located events and sliding modes.
+fn relay(relay: bool, calls: usize) -> (f64, u64, u64, u64) {
+    use ankle::solver::{Rosenbrock, Settings};
+    let mut sys = Relay {
+        relay,
+        lin: ankle::solver::DenseJacobian::new(1),
+    };
+    let mut solver = Rosenbrock::new(1, Settings::new(1, 1e-6, 1e-6));
+    let mut y = [1.0];
+    let h = 1.001 / calls as f64;
+    for k in 0..calls {
+        let t = k as f64 * h;
+        solver.integrate(&mut sys, t, t + h, &mut y).unwrap();
+    }
+    let s = solver.stats();
+    (
+        y[0],
+        s.accepted + s.rejected,
+        solver.events_located(),
+        solver.sliding_modes_detected(),
+    )
+}
+
+#[test]
+fn a_relay_slides_on_its_surface_and_a_crossing_is_still_located() {
+    for calls in [1, 10] {
+        // A transversal crossing: located once, no sliding, exact.
+        let (y, _, events, sliding) = relay(false, calls);
+        println!("y' = -1, {calls} calls: y = {y:e}, {events} events, {sliding} sliding");
+        assert_eq!((events, sliding), (1, 0));
+        assert!((y + 0.001).abs() < 1e-9, "{y}");
+        // The relay: the first crossing is located, the step after it
+        // crosses back, and the last millisecond is stepped through under
+        // error control (before, every step ended 1e-12 s past the switch:
+        // 1e5 steps covered 1e-7 s). The chattering itself is costly: the
+        // jump in f limits the steps to ~1e-7 s at tolerance 1e-6.
+        let (y, attempts, events, sliding) = relay(true, calls);
+        println!(
+            "relay, {calls} calls: y = {y:e}, {attempts} attempts, {events} events, {sliding} sliding"
+        );
+        assert!(
+            sliding >= 1 && events <= 2 * calls as u64,
+            "{events} {sliding}"
+        );
+        assert!(y.abs() < 1e-5, "{y}");
+        assert!(attempts < 50_000, "{attempts}");
+    }
+}
