@@ -143,6 +143,9 @@ fn build_library(
     platform: &Platform,
     tools: &Tools,
 ) -> Result<()> {
+    let work_dir = platform.work_dir(root, target);
+    fs::create_dir_all(&work_dir)
+        .map_err(|e| PackError(format!("cannot create {}: {e}", work_dir.display())))?;
     let mut cmd = platform.command(tools);
     if profile == "release" {
         cmd.arg("--release");
@@ -151,7 +154,7 @@ fn build_library(
     }
     cmd.args(["-p", "ankle-fmu", "--lib", "--manifest-path"])
         .arg(root.join("Cargo.toml"))
-        .current_dir(platform.work_dir(root))
+        .current_dir(&work_dir)
         .env("CARGO_TARGET_DIR", platform.target_dir(target));
     let program = PathBuf::from(cmd.get_program());
     let shown: Vec<String> = cmd

@@ -130,13 +130,15 @@ impl Platform {
     }
 
     /// The directory to run the build in. zig names its own header
-    /// directories relative to the current directory when it lies below
-    /// it (as `.venv` lies below the workspace), and those relative names
-    /// then fail in fmi-sys's build script, which runs elsewhere: zig builds
-    /// run from the temporary directory (the manifest path is absolute).
-    pub fn work_dir(&self, root: &Path) -> PathBuf {
+    /// directories relative to the current directory when they lie below
+    /// it (as `.venv` lies below the workspace, or below /tmp when the
+    /// workspace does), and those relative names then fail in fmi-sys's
+    /// build script, which runs elsewhere. zig builds therefore run in
+    /// `<target>/zig-cwd`, below which nothing of zig's lies (the manifest
+    /// path is absolute).
+    pub fn work_dir(&self, root: &Path, target: &Path) -> PathBuf {
         match self.recipe {
-            Recipe::Zig { .. } => env::temp_dir(),
+            Recipe::Zig { .. } => target.join("zig-cwd"),
             _ => root.to_path_buf(),
         }
     }
