@@ -6,6 +6,9 @@ Each importer runs in its own process (this file, run as a script), so that
 what its C++ core prints about the FMU is captured and checked: a warning
 other than the one recorded below fails the test.
 
+Ecos runs the `unzip` program to unpack the FMU (scripts/setup installs it
+for the tests: a fresh machine found it missing, and Ecos then crashed).
+
 Recorded: libcosim 0.0.6 prints, once per Enumeration variable,
 "FMI 2.0 Enumeration variable type not supported, variable with name
 <name> will be ignored". The cause is libcosim's: FMI 2.0 allows
